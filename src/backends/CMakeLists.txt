@@ -1,0 +1,13 @@
+add_library(drumsim_dem dem/dem_backend.cpp dem/neighbor_list.cpp)
+target_link_libraries(drumsim_dem PUBLIC drumsim_core PRIVATE OpenMP::OpenMP_CXX)
+
+if(DRUMSIM_BULLET AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bullet/CMakeLists.txt)
+  add_subdirectory(bullet)
+endif()
+
+add_library(drumsim_backends registry.cpp)
+target_link_libraries(drumsim_backends PUBLIC drumsim_dem)
+if(TARGET drumsim_bullet)
+  target_link_libraries(drumsim_backends PUBLIC drumsim_bullet)
+  target_compile_definitions(drumsim_backends PRIVATE DRUMSIM_HAVE_BULLET)
+endif()

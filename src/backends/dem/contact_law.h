@@ -1,0 +1,67 @@
+// Hertz-Mindlin contact with a Tsuji dashpot and Cundall-Strack tangential history.
+//
+// Yamane et al. (1995) eqs. 6-11 with the corrected forms of reference/contact-model.md:
+//   F_n = -(k_n d^{3/2} + eta_n v_n) n,  k_n = 4/3 E* sqrt(R*),  eta_n = alpha* sqrt(m* k_n) d^{1/4}
+//   (clamped at zero: no attraction);  alpha* from e with m*, so e is independent of speed.
+//   F_t = -k_t s - eta_t v_s,  k_t = 8 G* sqrt(R* d)  (Mindlin), s = tangential spring (history),
+//   Coulomb: |F_t| <= mu |F_n|; when exceeded the spring is truncated to k_t |s| = mu |F_n|.
+// One pure function over one contact record; used for tablet pairs and tablet-wall contacts.
+#pragma once
+#include <cmath>
+
+#include "core/model.h"
+#include "core/vec3.h"
+
+namespace drumsim::dem {
+
+struct ContactForce {
+  Vec3 force;     // total force on body i [N]
+  Vec3 tangent;   // tangential part of force on i [N] (for torques)
+};
+
+// n: unit normal from i towards j (or the wall); delta > 0: overlap; vr: velocity of i's contact
+// point relative to j's; hist: tangential spring (3), updated in place.
+inline ContactForce hertz_mindlin(const PairLaw& law, TangentialDamping damping,
+                                  SlipDirection slip, double delta, const Vec3& n, const Vec3& vr,
+                                  double r_star, double m_star, double dt, double* hist) {
+  const double vn = dot(vr, n);  // > 0 while approaching
+  const double sqrt_rd = std::sqrt(r_star * delta);
+
+  // Normal: Hertz spring + Tsuji dashpot, paper eq. 6. sqrt(k_n) d^{1/4} = sqrt(4/3 E* sqrt(R* d)).
+  const double kn_eff = 4.0 / 3.0 * law.e_star * sqrt_rd;  // k_n d^{1/2}
+  const double eta_n = law.alpha_star * std::sqrt(m_star * kn_eff);
+  double fn = kn_eff * delta + eta_n * vn;
+  if (fn < 0) fn = 0;  // no attraction while separating fast
+
+  // Tangential spring: project the stored displacement onto the current tangent plane, then
+  // integrate the slip velocity (paper eq. 8, sign corrected).
+  const Vec3 vs = vr - n * vn;
+  Vec3 s = Vec3::load(hist);
+  s -= n * dot(s, n);
+  s += vs * dt;
+
+  const double kt = 8.0 * law.g_star * sqrt_rd;
+  const double eta_t = damping == TangentialDamping::kTsuji
+                           ? eta_n
+                           : 2.0 * std::sqrt(5.0 / 6.0) * law.beta_abs * std::sqrt(m_star * kt);
+  Vec3 ft = -(s * kt) - vs * eta_t;
+
+  // Coulomb limit, paper eq. 9-11: slide along the spring (continuous) or the slip velocity.
+  const double ft_max = law.mu * fn;
+  const double ft_mag2 = dot(ft, ft);
+  if (ft_mag2 > ft_max * ft_max) {
+    Vec3 dir = slip == SlipDirection::kVelocity ? vs : s;
+    double dir_mag = norm(dir);
+    if (dir_mag == 0) {
+      dir = ft * -1.0;
+      dir_mag = std::sqrt(ft_mag2);
+    }
+    const Vec3 t = dir / dir_mag;
+    ft = t * -ft_max;
+    s = kt > 0 ? t * (ft_max / kt) : Vec3{};
+  }
+  s.store(hist);
+  return {n * -fn + ft, ft};
+}
+
+}  // namespace drumsim::dem

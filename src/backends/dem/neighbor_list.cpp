@@ -1,0 +1,118 @@
+#include "backends/dem/neighbor_list.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace drumsim::dem {
+
+bool NeighborList::needs_rebuild(int n, const double* pos) const {
+  if (builds_ == 0 || static_cast<int>(pos_at_build_.size()) != 3 * n) return true;
+  const double limit2 = 0.25 * skin_ * skin_;
+  for (int k = 0; k < 3 * n; k += 3) {
+    const double dx = pos[k] - pos_at_build_[k];
+    const double dy = pos[k + 1] - pos_at_build_[k + 1];
+    const double dz = pos[k + 2] - pos_at_build_[k + 2];
+    if (dx * dx + dy * dy + dz * dz > limit2) return true;
+  }
+  return false;
+}
+
+void NeighborList::build(int n, const double* pos, const double* radius, double r_max,
+                         double skin) {
+  skin_ = skin;
+  ++builds_;
+  // Keep the old list for the history carry-over.
+  old_start_.swap(start_);
+  old_partner_.swap(partner_);
+  old_history_.swap(history_);
+  const bool have_old = static_cast<int>(old_start_.size()) == n + 1;
+
+  // Grid over the bounding box; cell >= 2 r_max + skin. Cap the cell count at ~2n + 64 so one
+  // stray tablet far away cannot blow up memory (cells just grow larger).
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (int i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], pos[3 * i + d]);
+      hi[d] = std::max(hi[d], pos[3 * i + d]);
+    }
+  double cell = 2 * r_max + skin;
+  int dims[3];
+  for (;;) {
+    long long total = 1;
+    for (int d = 0; d < 3; ++d) {
+      dims[d] = n > 0 ? std::max(1, static_cast<int>((hi[d] - lo[d]) / cell) + 1) : 1;
+      total *= dims[d];
+    }
+    if (total <= 2LL * n + 64) break;
+    cell *= 1.5;
+  }
+  const int n_cells = dims[0] * dims[1] * dims[2];
+  auto cell_coord = [&](int i, int d) {
+    return std::min(dims[d] - 1, static_cast<int>((pos[3 * i + d] - lo[d]) / cell));
+  };
+
+  // Counting sort of tablets into cells.
+  cell_of_.resize(n);
+  cell_start_.assign(n_cells + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    const int c = (cell_coord(i, 2) * dims[1] + cell_coord(i, 1)) * dims[0] + cell_coord(i, 0);
+    cell_of_[i] = c;
+    ++cell_start_[c + 1];
+  }
+  for (int c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_items_.resize(n);
+  cell_cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (int i = 0; i < n; ++i) cell_items_[cell_cursor_[cell_of_[i]]++] = i;
+
+  // Pairs within r_i + r_j + skin, partners of each i sorted by j.
+  start_.resize(n + 1);
+  partner_.clear();
+  start_[0] = 0;
+  for (int i = 0; i < n; ++i) {
+    const double xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
+    const int cx = cell_coord(i, 0), cy = cell_coord(i, 1), cz = cell_coord(i, 2);
+    const std::size_t first = partner_.size();
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z = cz + dz;
+      if (z < 0 || z >= dims[2]) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int y = cy + dy;
+        if (y < 0 || y >= dims[1]) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = cx + dx;
+          if (x < 0 || x >= dims[0]) continue;
+          const int c = (z * dims[1] + y) * dims[0] + x;
+          for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+            const int j = cell_items_[k];
+            if (j <= i) continue;
+            const double cut = radius[i] + radius[j] + skin;
+            const double ddx = pos[3 * j] - xi, ddy = pos[3 * j + 1] - yi,
+                         ddz = pos[3 * j + 2] - zi;
+            if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) partner_.push_back(j);
+          }
+        }
+      }
+    }
+    std::sort(partner_.begin() + first, partner_.end());
+    start_[i + 1] = static_cast<int>(partner_.size());
+  }
+
+  // Carry history over: merge i's old and new sorted partner lists.
+  history_.assign(3 * partner_.size(), 0.0);
+  if (have_old) {
+    for (int i = 0; i < n; ++i) {
+      int a = old_start_[i];
+      const int a_end = old_start_[i + 1];
+      for (int b = start_[i]; b < start_[i + 1] && a < a_end; ++b) {
+        while (a < a_end && old_partner_[a] < partner_[b]) ++a;
+        if (a < a_end && old_partner_[a] == partner_[b]) {
+          for (int d = 0; d < 3; ++d) history_[3 * b + d] = old_history_[3 * a + d];
+          ++a;
+        }
+      }
+    }
+  }
+  pos_at_build_.assign(pos, pos + 3 * n);
+}
+
+}  // namespace drumsim::dem

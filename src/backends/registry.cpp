@@ -1,0 +1,41 @@
+#include <string>
+
+#include "backends/backend.h"
+#include "backends/dem/dem_backend.h"
+#include "core/error.h"
+#ifdef DRUMSIM_HAVE_BULLET
+#include "backends/bullet/bullet_backend.h"
+#endif
+
+namespace drumsim {
+
+namespace {
+// Explicit table of backends, guarded by build options (no static-initialiser registration).
+struct Entry {
+  const char* name;
+  std::unique_ptr<Backend> (*make)(const BackendOptions&);
+};
+constexpr Entry kBackends[] = {
+    {"dem", [](const BackendOptions& o) -> std::unique_ptr<Backend> { return make_dem_backend(o); }},
+#ifdef DRUMSIM_HAVE_BULLET
+    {"bullet",
+     [](const BackendOptions& o) -> std::unique_ptr<Backend> { return make_bullet_backend(o); }},
+#endif
+};
+}  // namespace
+
+std::vector<std::string> backend_names() {
+  std::vector<std::string> names;
+  for (const Entry& e : kBackends) names.emplace_back(e.name);
+  return names;
+}
+
+std::unique_ptr<Backend> make_backend(std::string_view name, const BackendOptions& options) {
+  for (const Entry& e : kBackends)
+    if (name == e.name) return e.make(options);
+  std::string known;
+  for (const Entry& e : kBackends) known += std::string(known.empty() ? "" : ", ") + e.name;
+  throw InputError("unknown backend '" + std::string(name) + "' (available: " + known + ")");
+}
+
+}  // namespace drumsim

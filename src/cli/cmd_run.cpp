@@ -1,0 +1,61 @@
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "cli/commands.h"
+#include "cli/job.h"
+#include "io/scene_io.h"
+
+namespace drumsim {
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+}  // namespace
+
+Command add_run_command(CLI::App& app) {
+  struct Args {
+    std::string scene, backend = "dem", out;
+    int threads = 1;
+    std::vector<std::string> sets;
+    bool quiet = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand("run", "Run a scene: settle, rotate, analyse, write outputs");
+  sub->add_option("scene", a->scene, "Scene file (TOML)")->required();
+  sub->add_option("--backend", a->backend, "Solver backend: dem | bullet")->capture_default_str();
+  sub->add_option("--out", a->out, "Output directory (default runs/<scene-name>)");
+  sub->add_option("--threads", a->threads, "Threads for the DEM kernel")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  sub->add_option("--set", a->sets, "Override a scene key: key.path=value (repeatable)");
+  sub->add_flag("--quiet,-q", a->quiet, "No progress or informational output");
+  return {sub, [a]() {
+            const Scene scene = load_scene(a->scene, a->sets);
+            JobOptions o;
+            o.backend = a->backend;
+            o.threads = a->threads;
+            o.quiet = a->quiet;
+            o.out_dir = a->out.empty() ? "runs/" + scene.name : a->out;
+            o.stop = &g_stop;
+            ensure_output_dir(o.out_dir);
+            std::signal(SIGINT, on_signal);
+            std::signal(SIGTERM, on_signal);
+            const Prepared p = prepare_with_progress(scene, true, a->quiet);
+            const nlohmann::json s = run_job(scene, p, o);
+            if (!a->quiet)
+              std::fprintf(stderr, "drumsim: wrote %s/summary.json (%.3g M particle-steps/s)\n",
+                           o.out_dir.c_str(), s["particle_steps_per_s"].get<double>() * 1e-6);
+            return s["interrupted"].get<bool>() ? 130 : 0;
+          }};
+}
+
+Command add_schema_command(CLI::App& app) {
+  CLI::App* sub = app.add_subcommand("schema", "Print the scene-file reference (Markdown)");
+  return {sub, []() {
+            std::fputs(scene_schema_markdown().c_str(), stdout);
+            return 0;
+          }};
+}
+
+}  // namespace drumsim

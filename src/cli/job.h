@@ -1,0 +1,34 @@
+// One run of one scene through one backend: prepare (or reuse a shared settled packing), attach
+// the observers (trajectory, analysis, frames), rotate, write every output into a directory.
+// Shared by `drumsim run`, `drumsim compare` and `drumsim sweep`.
+#pragma once
+#include <atomic>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/scene.h"
+#include "sim/prepare.h"
+
+namespace drumsim {
+
+struct JobOptions {
+  std::string backend = "dem";
+  std::string out_dir;
+  int threads = 1;
+  bool progress = true;
+  bool quiet = false;    // no informational lines on stderr
+  bool frames = true;    // PNG frames/snapshot when the renderer is built
+  const std::atomic<bool>* stop = nullptr;
+};
+
+// Creates out_dir (InputError when impossible). Returns the summary that was written.
+nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOptions& options);
+
+// Prepares with a settling progress line on stderr when it is a terminal.
+Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet);
+
+// Creates a directory (and parents) and checks it is writable; InputError otherwise.
+void ensure_output_dir(const std::string& dir);
+
+}  // namespace drumsim

@@ -1,0 +1,36 @@
+// drumsim: tablets tumbling in a rotating coating drum (Yamane et al. 1995, and beyond).
+#include <cstdio>
+#include <exception>
+#include <vector>
+
+#include "cli/commands.h"
+#include "core/error.h"
+
+int main(int argc, char** argv) {
+  using namespace drumsim;
+  CLI::App app{"drumsim: DEM simulation of tablets in a rotating coating drum"};
+  app.require_subcommand(1);
+  std::vector<Command> commands = {add_run_command(app), add_schema_command(app)};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitBadInput;
+  }
+  for (auto& [sub, action] : commands) {
+    if (!sub->parsed()) continue;
+    try {
+      return action();
+    } catch (const InputError& e) {
+      std::fprintf(stderr, "\ndrumsim: error: %s\n", e.what());
+      return kExitBadInput;
+    } catch (const RunError& e) {
+      std::fprintf(stderr, "\ndrumsim: run failed: %s\n", e.what());
+      return kExitRuntime;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "\ndrumsim: internal error: %s\n", e.what());
+      return kExitRuntime;
+    }
+  }
+  return kExitBadInput;
+}

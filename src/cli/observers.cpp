@@ -1,0 +1,45 @@
+#include "cli/observers.h"
+
+#include "io/atomic_file.h"
+#include "io/tablet_csv.h"
+
+namespace drumsim {
+namespace {
+
+// trajectory.csv: every tablet at output.trajectory_interval, committed at the end.
+class TrajectoryObserver final : public RunObserver {
+ public:
+  TrajectoryObserver(const std::string& dir, double interval, int precision)
+      : file_(dir + "/trajectory.csv"), interval_(interval), precision_(precision) {
+    file_.write(std::string(kTrajectoryHeader) + "\n");
+  }
+  double interval() const override { return interval_; }
+  void on_sample(const Model& m, const State& s) override {
+    write_trajectory_frame(file_, view_of(m, s), precision_);
+    ++frames_;
+  }
+  void on_finish(const Model&, const State&, const std::string&,
+                 nlohmann::json& summary) override {
+    file_.commit();
+    summary["trajectory_frames"] = frames_;
+  }
+
+ private:
+  AtomicFile file_;
+  double interval_;
+  int precision_;
+  int frames_ = 0;
+};
+
+}  // namespace
+
+ObserverSet make_observers(const Scene& scene, const Model&, const std::string& dir,
+                           const JobOptions&) {
+  ObserverSet set;
+  if (scene.output.trajectory_interval > 0)
+    set.add(std::make_unique<TrajectoryObserver>(dir, scene.output.trajectory_interval,
+                                                 scene.output.trajectory_precision));
+  return set;
+}
+
+}  // namespace drumsim

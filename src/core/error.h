@@ -1,0 +1,28 @@
+// Errors the user can act on. Each carries the process exit code the CLI returns.
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace drumsim {
+
+// Exit codes of the `drumsim` command.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitRuntime = 1,    // the simulation failed (instability guard, I/O failure while running)
+  kExitBadInput = 2,   // bad scene, bad option, missing or malformed input file
+  kExitInterrupted = 130,
+};
+
+// An error in what the user gave us: scene, CSV, command line. Message names file:line and key.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A failure while running: instability, write failure. Message names step and tablet.
+class RunError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace drumsim

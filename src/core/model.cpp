@@ -1,0 +1,94 @@
+#include "core/model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace drumsim {
+
+PairLaw make_pair_law(const MaterialDef& a, const MaterialDef& b, double restitution,
+                      double friction) {
+  PairLaw law;
+  // 1/E* = (1-nu_a^2)/E_a + (1-nu_b^2)/E_b
+  law.e_star = 1.0 / ((1 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus +
+                      (1 - b.poisson_ratio * b.poisson_ratio) / b.youngs_modulus);
+  // 1/G* = 2(2-nu_a)(1+nu_a)/E_a + 2(2-nu_b)(1+nu_b)/E_b
+  law.g_star = 1.0 / (2 * (2 - a.poisson_ratio) * (1 + a.poisson_ratio) / a.youngs_modulus +
+                      2 * (2 - b.poisson_ratio) * (1 + b.poisson_ratio) / b.youngs_modulus);
+  // Damping ratio from e; e = 1 gives no damping. alpha* = sqrt(5) beta (Antypov & Elliott 2011).
+  const double ln_e = std::log(restitution);
+  law.beta_abs = -ln_e / std::sqrt(ln_e * ln_e + std::numbers::pi * std::numbers::pi);
+  law.alpha_star = std::sqrt(5.0) * law.beta_abs;
+  law.mu = friction;
+  law.restitution = restitution;
+  return law;
+}
+
+void State::resize(int count) {
+  n = count;
+  id.assign(count, 0);
+  pos.assign(3 * count, 0.0);
+  vel.assign(3 * count, 0.0);
+  omega.assign(3 * count, 0.0);
+  quat.assign(4 * count, 0.0);
+  for (int i = 0; i < count; ++i) quat[4 * i] = 1.0;
+}
+
+Model compile_model(const Scene& scene, const std::vector<double>& radius, double dt) {
+  Model m;
+  m.n = static_cast<int>(radius.size());
+  m.radius = radius;
+  m.mass.resize(m.n);
+  m.inv_mass.resize(m.n);
+  m.inv_inertia.resize(m.n);
+  const double rho = scene.tablet_material.density;
+  for (int i = 0; i < m.n; ++i) {
+    const double r = radius[i];
+    m.mass[i] = rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    m.inv_mass[i] = 1.0 / m.mass[i];
+    m.inv_inertia[i] = 1.0 / (0.4 * m.mass[i] * r * r);
+  }
+  if (m.n > 0) {
+    m.r_min = *std::min_element(radius.begin(), radius.end());
+    m.r_max = *std::max_element(radius.begin(), radius.end());
+  }
+  // Tablet-tablet uses the tablet material's e and mu; tablet-wall the wall table's.
+  m.tablet_tablet = make_pair_law(scene.tablet_material, scene.tablet_material,
+                                  scene.tablet_material.restitution,
+                                  scene.tablet_material.friction);
+  m.tablet_wall = make_pair_law(scene.tablet_material, scene.wall_material,
+                                scene.wall_material.restitution, scene.wall_material.friction);
+  m.tangential_damping = scene.contact.tangential_damping;
+  m.slip_direction = scene.contact.slip_direction;
+  m.max_overlap = scene.contact.max_overlap;
+  m.gravity = scene.world.gravity;
+  m.drum_enabled = scene.drum.enabled;
+  m.drum_radius = 0.5 * scene.drum.diameter;
+  m.drum_half_length = 0.5 * scene.drum.length;
+  m.omega = scene.drum.rpm * 2.0 * std::numbers::pi / 60.0;
+  m.end_walls = scene.drum.end_walls;
+  m.planes = scene.planes;
+  m.dt = dt;
+  return m;
+}
+
+State make_state(const TabletSet& t) {
+  State s;
+  s.resize(t.size());
+  s.id = t.id;
+  s.pos = t.pos;
+  s.vel = t.vel;
+  s.omega = t.omega;
+  return s;
+}
+
+int tablets_for_fill(const Scene& scene) {
+  const double r = 0.5 * scene.tablets.diameter;
+  const double v_tablet = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double rd = 0.5 * scene.drum.diameter;
+  const double v_drum = std::numbers::pi * rd * rd * scene.drum.length;
+  return static_cast<int>(
+      std::lround(scene.tablets.fill * v_drum * scene.tablets.packing_fraction / v_tablet));
+}
+
+}  // namespace drumsim

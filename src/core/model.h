@@ -1,0 +1,90 @@
+// Model: everything constant during a run, compiled from a Scene and the tablets' radii (SI).
+// State: everything that changes, as structure-of-arrays. A backend advances a State under a
+// Model; analysis and rendering read a State (plus Model geometry) and never see a backend.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+#include "core/vec3.h"
+
+namespace drumsim {
+
+// Contact constants of one interaction type (tablet-tablet or tablet-wall), Hertz-Mindlin.
+// A wall is a sphere of infinite radius and mass: R* = R_i, m* = m_i.
+struct PairLaw {
+  double e_star = 0;      // effective Young's modulus E* [Pa]
+  double g_star = 0;      // effective shear modulus G* [Pa]
+  double alpha_star = 0;  // Tsuji dashpot factor for m*: sqrt(5)(-ln e)/sqrt(pi^2 + ln^2 e)
+  double beta_abs = 0;    // |ln e| / sqrt(ln^2 e + pi^2)
+  double mu = 0;          // Coulomb friction coefficient
+  double restitution = 1;
+};
+
+PairLaw make_pair_law(const MaterialDef& a, const MaterialDef& b, double restitution,
+                      double friction);
+
+struct Model {
+  // Tablets (n): constant per-tablet properties.
+  int n = 0;
+  std::vector<double> radius;       // [m] (n)
+  std::vector<double> mass;         // [kg] (n)
+  std::vector<double> inv_mass;     // [1/kg] (n)
+  std::vector<double> inv_inertia;  // solid sphere 1/(2/5 m R^2) [1/(kg m^2)] (n)
+  double r_min = 0, r_max = 0;      // [m]
+
+  // Contact laws and their options.
+  PairLaw tablet_tablet, tablet_wall;
+  TangentialDamping tangential_damping = TangentialDamping::kHertzMindlin;
+  SlipDirection slip_direction = SlipDirection::kSpring;
+  double max_overlap = 0.75;  // guard: overlap / min(R_i, R_j)
+
+  // World and geometry. Drum axis = z through the origin, z in [-L/2, L/2].
+  Vec3 gravity;
+  bool drum_enabled = true;
+  double drum_radius = 0.03;       // [m]
+  double drum_half_length = 0.03;  // [m]
+  double omega = 0;                // drum angular speed about +z [rad/s]
+  EndWalls end_walls = EndWalls::kRotating;
+  std::vector<PlaneDef> planes;    // static planes, unit normals
+
+  double dt = 1e-4;  // [s]
+
+  int wall_count() const { return 3 + static_cast<int>(planes.size()); }
+};
+
+// Changing state, structure of arrays. Orientation quaternions are (w, x, y, z).
+struct State {
+  int n = 0;
+  std::vector<int> id;         // user-visible tablet id (n)
+  std::vector<double> pos;     // centre, world frame [m] (n x 3)
+  std::vector<double> vel;     // [m/s] (n x 3)
+  std::vector<double> omega;   // angular velocity, world frame [rad/s] (n x 3)
+  std::vector<double> quat;    // orientation (n x 4)
+  double time = 0;             // since rotation start [s] (negative while settling)
+  std::int64_t step = 0;       // steps taken since rotation start
+  double drum_angle = 0;       // [rad]
+
+  void resize(int count);
+  Vec3 position(int i) const { return Vec3::load(&pos[3 * i]); }
+  Vec3 velocity(int i) const { return Vec3::load(&vel[3 * i]); }
+};
+
+// Tablets as read from a CSV or produced by the fill: the input to compile_model + State.
+struct TabletSet {
+  std::vector<int> id;
+  std::vector<double> radius, pos, vel, omega;  // (n), (n x 3) ...
+  int size() const { return static_cast<int>(radius.size()); }
+};
+
+// Builds the Model for `scene` with the given tablet radii; dt must already be resolved.
+Model compile_model(const Scene& scene, const std::vector<double>& radius, double dt);
+
+// A State at rest-orientation from a tablet set.
+State make_state(const TabletSet& tablets);
+
+// Number of tablets a bulk fill fraction stands for: N = fill V_drum phi / V_tablet.
+int tablets_for_fill(const Scene& scene);
+
+}  // namespace drumsim

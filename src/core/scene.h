@@ -1,0 +1,127 @@
+// The user-facing description of a run, as parsed and validated from a scene file (SI units).
+// Every field has its default here; the schema (names, ranges, docs) lives in io/scene_schema.cpp,
+// which is the single place that maps TOML keys onto these fields.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/vec3.h"
+
+namespace drumsim {
+
+struct MaterialDef {
+  double density = 2690.0;         // [kg/m^3]
+  double youngs_modulus = 1.0e5;   // [Pa]
+  double poisson_ratio = 0.3;      // [-]
+  double restitution = 0.9;        // normal coefficient of restitution e, (0, 1]
+  double friction = 0.3;           // Coulomb sliding friction mu [-]
+};
+
+struct SimulationDef {
+  double duration = 10.0;  // drum rotation time after settling [s] (the paper's T0)
+  double settle = 1.0;     // minimum settling time under gravity before rotation [s]
+  double dt = 0.0;         // time step [s]; 0 means "auto"
+  std::uint64_t seed = 1;  // seeds the random fill
+};
+
+struct WorldDef {
+  Vec3 gravity{0.0, -9.81, 0.0};  // [m/s^2]
+};
+
+enum class EndWalls { kRotating, kStationary, kNone };
+
+struct DrumDef {
+  bool enabled = true;
+  double diameter = 0.060;  // inner diameter [m]
+  double length = 0.060;    // axial length [m]; axis = z, from -L/2 to +L/2
+  double rpm = 50.0;        // rotation about +z [rev/min]
+  EndWalls end_walls = EndWalls::kRotating;
+};
+
+struct TabletsDef {
+  double diameter = 0.004;          // mean diameter [m]
+  double diameter_std = 0.0;        // standard deviation of a normal size distribution [m]
+  int count = 0;                    // number of tablets; 0 means "from fill"
+  double fill = 0.30;               // bulk bed volume / drum volume, used when count = 0
+  double packing_fraction = 0.60;   // solid fraction of the bulk bed, turns fill into count
+  std::string initial;              // CSV of initial tablets (replaces the random fill)
+};
+
+struct PlaneDef {
+  Vec3 point;   // a point on the plane [m]
+  Vec3 normal;  // points into the half-space where tablets live (normalised on parse)
+};
+
+enum class TangentialDamping { kHertzMindlin, kTsuji };
+enum class SlipDirection { kSpring, kVelocity };
+
+struct ContactDef {
+  TangentialDamping tangential_damping = TangentialDamping::kHertzMindlin;
+  SlipDirection slip_direction = SlipDirection::kSpring;
+  double max_overlap = 0.75;  // instability guard: overlap / smaller radius that stops a run
+};
+
+enum class SprayCenter { kSurface, kPoint };
+enum class SprayDirection { kSurfaceNormal, kVertical, kVector };
+
+struct SprayDef {
+  double diameter = 0.016;  // spray circle diameter [m]
+  double threshold = 0.5;   // alpha above which a tablet counts as sprayed
+  SprayCenter center_mode = SprayCenter::kSurface;
+  Vec3 center;              // used when center_mode == kPoint [m]
+  SprayDirection direction_mode = SprayDirection::kSurfaceNormal;
+  Vec3 direction{0, -1, 0}; // used when direction_mode == kVector (towards the bed)
+};
+
+struct AnalysisDef {
+  double start = 0.0;                 // skip this much rotation time before counting [s]
+  double debounce = 0.0;              // events closer than this merge (debounced stats) [s]
+  std::vector<int> alpha_trace_ids{0, 1, 2};  // tablets whose alpha(t) goes to alpha_trace.csv
+  double repose_tolerance_deg = 1.0;  // steady state: angle stays within this band
+};
+
+struct OutputDef {
+  double trajectory_interval = 0.05;  // [s]; 0 disables trajectory.csv
+  double sample_interval = 0.002;     // analysis sampling [s]
+  double frame_interval = 0.0;        // PNG frames [s]; 0 disables frames
+  double checkpoint_interval = 0.0;   // [s]; 0 disables checkpoints
+  int trajectory_precision = 9;       // significant digits in trajectory.csv
+};
+
+enum class RenderCamera { kEnd, kOblique, kNozzle };
+enum class RenderColor { kUniform, kId, kAlpha, kCoating, kSpeed };
+
+struct RenderDef {
+  int width = 800;   // [px]
+  int height = 600;  // [px]
+  RenderCamera camera = RenderCamera::kEnd;
+  RenderColor color = RenderColor::kCoating;
+};
+
+struct BulletDef {
+  double dt = 1.0e-4;          // Bullet's internal fixed step [s]
+  int solver_iterations = 20;
+  bool split_impulse = true;
+  double rolling_friction = 0.0;  // Bullet rolling friction [m]
+};
+
+struct Scene {
+  std::string name;         // file stem, e.g. "yamane1995"
+  std::string source_path;  // where it was read from ("" when built in code)
+  SimulationDef simulation;
+  WorldDef world;
+  DrumDef drum;
+  MaterialDef tablet_material;
+  MaterialDef wall_material;
+  TabletsDef tablets;
+  std::vector<PlaneDef> planes;
+  ContactDef contact;
+  SprayDef spray;
+  AnalysisDef analysis;
+  OutputDef output;
+  RenderDef render;
+  BulletDef bullet;
+};
+
+}  // namespace drumsim

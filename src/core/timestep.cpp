@@ -1,0 +1,85 @@
+#include "core/timestep.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "core/error.h"
+#include "core/model.h"
+
+namespace drumsim {
+
+double rayleigh_time(const MaterialDef& m, double radius) {
+  const double g = m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio));
+  return std::numbers::pi * radius * std::sqrt(m.density / g) /
+         (0.1631 * m.poisson_ratio + 0.8766);
+}
+
+double hertz_contact_time(double m_star, double r_star, double e_star, double v) {
+  return 2.868 * std::pow(m_star * m_star / (r_star * e_star * e_star * v), 0.2);
+}
+
+double hertz_peak_overlap(double m_star, double r_star, double e_star, double v) {
+  return std::pow(15.0 * m_star * v * v / (16.0 * std::sqrt(r_star) * e_star), 0.4);
+}
+
+std::string TimeStepInfo::describe() const {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "dt = %.3g s (%s): dt/dt_R = %.3f (Rayleigh %.3g s), dt/t_c = %.3f "
+                "(Hertz contact %.3g s at %.2f m/s, %.0f steps per contact)",
+                dt, automatic ? "auto" : "user", dt / rayleigh, rayleigh, dt / contact_time,
+                contact_time, v_ref, contact_time / dt);
+  return buf;
+}
+
+double reference_impact_speed(const Scene& scene, double max_initial_speed) {
+  const double g = norm(scene.world.gravity);
+  double v = 0.5;
+  if (scene.drum.enabled) {
+    v = std::sqrt(2.0 * g * scene.drum.diameter);
+    v = std::max(v, scene.drum.rpm * 2 * std::numbers::pi / 60.0 * 0.5 * scene.drum.diameter);
+  }
+  return std::max(v, 2.0 * max_initial_speed);
+}
+
+TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& radius,
+                               double max_initial_speed) {
+  TimeStepInfo info;
+  const double r_min = radius.empty() ? 0.5 * scene.tablets.diameter
+                                      : *std::min_element(radius.begin(), radius.end());
+  info.rayleigh = rayleigh_time(scene.tablet_material, r_min);
+  info.v_ref = reference_impact_speed(scene, max_initial_speed);
+
+  // Shortest contact: smallest tablet against its twin and against the wall.
+  const double rho = scene.tablet_material.density;
+  const double m = rho * 4.0 / 3.0 * std::numbers::pi * r_min * r_min * r_min;
+  const PairLaw tt = make_pair_law(scene.tablet_material, scene.tablet_material, 1, 0);
+  const PairLaw tw = make_pair_law(scene.tablet_material, scene.wall_material, 1, 0);
+  const double tc_pair = hertz_contact_time(0.5 * m, 0.5 * r_min, tt.e_star, info.v_ref);
+  const double tc_wall = hertz_contact_time(m, r_min, tw.e_star, info.v_ref);
+  info.contact_time = std::min(tc_pair, tc_wall);
+
+  const double dt_auto =
+      std::min(kAutoRayleighFraction * info.rayleigh, info.contact_time / kAutoStepsPerContact);
+  if (scene.simulation.dt <= 0) {
+    info.automatic = true;
+    info.dt = dt_auto;
+  } else {
+    info.dt = scene.simulation.dt;
+    if (info.dt > info.contact_time / kMinStepsPerContact) {
+      char buf[512];
+      std::snprintf(buf, sizeof buf,
+                    "simulation.dt = %g s cannot resolve a contact: a Hertz contact at %.2f m/s "
+                    "lasts %.3g s, i.e. only %.1f steps (at least %.0f are needed). Use dt <= "
+                    "%.3g s or dt = \"auto\" (%.3g s).",
+                    info.dt, info.v_ref, info.contact_time, info.contact_time / info.dt,
+                    kMinStepsPerContact, info.contact_time / kMinStepsPerContact, dt_auto);
+      throw InputError(buf);
+    }
+  }
+  return info;
+}
+
+}  // namespace drumsim

@@ -1,0 +1,40 @@
+// Time-step criteria for Hertzian contacts (formula sheet: reference/contact-model.md).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+
+namespace drumsim {
+
+// Rayleigh time pi R sqrt(rho/G) / (0.1631 nu + 0.8766), G = E / (2(1+nu)).
+double rayleigh_time(const MaterialDef& m, double radius);
+// Hertz contact duration for an elastic impact at speed v: 2.868 (m*^2/(R* E*^2 v))^(1/5).
+double hertz_contact_time(double m_star, double r_star, double e_star, double v);
+// Hertz peak overlap for an elastic impact at speed v: (15 m* v^2 / (16 sqrt(R*) E*))^(2/5).
+double hertz_peak_overlap(double m_star, double r_star, double e_star, double v);
+
+struct TimeStepInfo {
+  double dt = 0;              // the step in use [s]
+  double rayleigh = 0;        // Rayleigh time of the smallest tablet [s]
+  double contact_time = 0;    // shortest Hertz contact time at v_ref (tablet-tablet or wall) [s]
+  double v_ref = 0;           // reference impact speed [m/s]
+  bool automatic = false;
+  std::string describe() const;  // "dt = ... (dt/dt_R = ..., dt/t_c = ...)"
+};
+
+// Steps per Hertz contact the automatic choice aims at, and the fewest a user dt may give.
+inline constexpr double kAutoStepsPerContact = 30.0;
+inline constexpr double kMinStepsPerContact = 10.0;
+inline constexpr double kAutoRayleighFraction = 0.2;
+
+// The reference impact speed: the fastest of free fall across the drum (or 0.5 m/s without a
+// drum), the drum wall speed, and the fastest initial tablet speed.
+double reference_impact_speed(const Scene& scene, double max_initial_speed);
+
+// Resolves scene.simulation.dt ("auto" = 0) against the contact criteria. Throws InputError
+// when a user dt resolves a contact in fewer than kMinStepsPerContact steps.
+TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& radius,
+                               double max_initial_speed);
+
+}  // namespace drumsim

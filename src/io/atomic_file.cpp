@@ -1,0 +1,74 @@
+#include "io/atomic_file.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdarg>
+#include <cstring>
+#include <filesystem>
+
+#include "core/error.h"
+
+namespace drumsim {
+
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  tmp_ = path_ + ".tmp";
+  file_ = std::fopen(tmp_.c_str(), "wb");
+  if (!file_) throw RunError("cannot write " + path_ + ": " + std::strerror(errno));
+}
+
+AtomicFile::~AtomicFile() {
+  if (file_) {
+    std::fclose(file_);
+    std::remove(tmp_.c_str());
+  }
+}
+
+void AtomicFile::check() {
+  if (std::ferror(file_)) {
+    const int err = errno;
+    std::fclose(file_);
+    file_ = nullptr;
+    std::remove(tmp_.c_str());
+    throw RunError("write failed for " + path_ + ": " + std::strerror(err ? err : EIO));
+  }
+}
+
+void AtomicFile::write(const std::string& text) {
+  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) check();
+}
+
+void AtomicFile::printf(const char* fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  const int r = std::vfprintf(file_, fmt, ap);
+  va_end(ap);
+  if (r < 0) check();
+}
+
+void AtomicFile::commit() {
+  if (!file_) throw RunError("internal: " + path_ + " committed twice");
+  const bool flushed = std::fflush(file_) == 0 && fsync(fileno(file_)) == 0;
+  const int err = errno;
+  if (!flushed || std::ferror(file_)) {
+    std::fclose(file_);
+    file_ = nullptr;
+    std::remove(tmp_.c_str());
+    throw RunError("write failed for " + path_ + ": " + std::strerror(err ? err : EIO));
+  }
+  std::fclose(file_);
+  file_ = nullptr;
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    const int e = errno;
+    std::remove(tmp_.c_str());
+    throw RunError("cannot rename " + tmp_ + " to " + path_ + ": " + std::strerror(e));
+  }
+}
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  AtomicFile f(path);
+  f.write(text);
+  f.commit();
+}
+
+}  // namespace drumsim

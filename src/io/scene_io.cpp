@@ -1,0 +1,546 @@
+#include "io/scene_io.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "core/error.h"
+#include "io/scene_schema.h"
+
+namespace drumsim {
+namespace {
+
+std::string join(const std::vector<std::string>& parts, const std::string& last) {
+  std::string out;
+  for (const auto& p : parts) out += p + ".";
+  return out + last;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// Shortest text that reads back as the same double, always a TOML float.
+std::string format_double(double v) {
+  char buf[64];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, end);
+  if (s.find_first_of(".en") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reader: takes values from a TOML tree, validates, records which keys were used.
+class TomlReader final : public SchemaVisitor {
+ public:
+  TomlReader(const toml::table& root, std::string origin, std::set<std::string> overridden)
+      : origin_(std::move(origin)), overridden_(std::move(overridden)) {
+    stack_.push_back(&root);
+  }
+
+  void begin_table(const char* name, const char*) override {
+    known_[join(path_, "")].insert(name);
+    const toml::table* parent = stack_.back();
+    const toml::node* node = parent ? parent->get(name) : nullptr;
+    if (node && !node->is_table()) fail(node, name, "must be a table");
+    path_.emplace_back(name);
+    stack_.push_back(node ? node->as_table() : nullptr);
+  }
+  void end_table() override {
+    path_.pop_back();
+    stack_.pop_back();
+  }
+
+  void table_array(const char* name, const char*, Scene& s, std::size_t (*)(const Scene&),
+                   void (*resize)(Scene&, std::size_t), ElementVisit visit) override {
+    known_[join(path_, "")].insert(name);
+    const toml::node* node = find(name);
+    if (!node) return;
+    const toml::array* arr = node->as_array();
+    if (!arr || !arr->is_array_of_tables())
+      fail(node, name, "must be an array of tables ([[" + std::string(name) + "]])");
+    resize(s, arr->size());
+    for (std::size_t k = 0; k < arr->size(); ++k) {
+      path_.push_back(std::string(name) + "[" + std::to_string(k) + "]");
+      stack_.push_back(arr->get(k)->as_table());
+      visit(*this, s, k);
+      stack_.pop_back();
+      path_.pop_back();
+    }
+  }
+
+  void number(const char* key, double& v, Range r, const char*, const char*) override {
+    if (const toml::node* n = find(key)) v = read_number(n, key, r);
+  }
+  void integer(const char* key, int& v, Range r, const char*) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    if (!n->is_integer()) fail(n, key, "expected an integer, got " + type_name(n));
+    const auto x = *n->value<std::int64_t>();
+    if (!r.contains(static_cast<double>(x)))
+      fail(n, key, std::to_string(x) + " is out of range " + r.describe());
+    v = static_cast<int>(x);
+  }
+  void seed(const char* key, std::uint64_t& v, const char*) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    if (!n->is_integer()) fail(n, key, "expected an integer, got " + type_name(n));
+    const auto x = *n->value<std::int64_t>();
+    if (x < 0) fail(n, key, "must be >= 0");
+    v = static_cast<std::uint64_t>(x);
+  }
+  void boolean(const char* key, bool& v, const char*) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    if (!n->is_boolean()) fail(n, key, "expected true or false, got " + type_name(n));
+    v = *n->value<bool>();
+  }
+  void text(const char* key, std::string& v, const char*) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    if (!n->is_string()) fail(n, key, "expected a string, got " + type_name(n));
+    v = *n->value<std::string>();
+  }
+  void vec3(const char* key, Vec3& v, const char*, const char*) override {
+    if (const toml::node* n = find(key)) v = read_vec3(n, key);
+  }
+  void int_list(const char* key, std::vector<int>& v, const char*) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (!a) fail(n, key, "expected an array of integers, got " + type_name(n));
+    v.clear();
+    for (const toml::node& e : *a) {
+      if (!e.is_integer()) fail(&e, key, "expected an array of integers");
+      v.push_back(static_cast<int>(*e.value<std::int64_t>()));
+    }
+  }
+  void choice(const char* key, int& v, std::initializer_list<const char*> names,
+              const char*) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    v = read_choice(n, key, names);
+  }
+  void number_or_auto(const char* key, double& v, Range r, const char*, const char*) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    if (n->is_string()) {
+      if (*n->value<std::string>() != "auto")
+        fail(n, key, "expected a number or \"auto\", got \"" + *n->value<std::string>() + "\"");
+      v = 0;
+      return;
+    }
+    v = read_number(n, key, r);
+  }
+  void vec3_or_choice(const char* key, Vec3& v, int& mode,
+                      std::initializer_list<const char*> names, int vector_mode, const char*,
+                      const char*) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    if (n->is_string()) {
+      mode = read_choice(n, key, names);
+    } else {
+      v = read_vec3(n, key);
+      mode = vector_mode;
+    }
+  }
+
+  // Every key in the tree that no schema entry consumed is an error.
+  void check_unknown(const toml::table& t, const std::string& prefix) const {
+    for (auto&& [k, node] : t) {
+      const std::string name(k.str());
+      const std::string full = prefix.empty() ? name : prefix + "." + name;
+      const auto known_here = known_.find(prefix.empty() ? "" : prefix + ".");
+      if (!used_.count(full) && !(known_here != known_.end() && known_here->second.count(name))) {
+        std::string hint;
+        if (known_here != known_.end()) {
+          std::size_t best = 3;
+          for (const auto& cand : known_here->second) {
+            const std::size_t d = edit_distance(name, cand);
+            if (d < best) {
+              best = d;
+              hint = " (did you mean '" + (prefix.empty() ? cand : prefix + "." + cand) + "'?)";
+            }
+          }
+        }
+        fail_at(&node, full, "unknown key" + hint);
+      }
+      if (const toml::table* sub = node.as_table()) check_unknown(*sub, full);
+      if (const toml::array* arr = node.as_array(); arr && arr->is_array_of_tables())
+        for (std::size_t i = 0; i < arr->size(); ++i)
+          check_unknown(*arr->get(i)->as_table(), full + "[" + std::to_string(i) + "]");
+    }
+  }
+
+  [[noreturn]] void fail_at(const toml::node* n, const std::string& full,
+                            const std::string& msg) const {
+    std::string where = origin_;
+    if (overridden_.count(full))
+      where = "command line (--set " + full + ")";
+    else if (n && n->source().begin.line > 0)
+      where += ":" + std::to_string(n->source().begin.line);
+    throw InputError(where + ": key '" + full + "': " + msg);
+  }
+
+  bool present(const std::string& full) const { return used_.count(full) > 0; }
+
+ private:
+  const toml::node* find(const char* key) {
+    known_[join(path_, "")].insert(key);
+    const toml::table* t = stack_.back();
+    if (!t) return nullptr;
+    const toml::node* n = t->get(key);
+    if (n) used_.insert(join(path_, key));
+    return n;
+  }
+  [[noreturn]] void fail(const toml::node* n, const char* key, const std::string& msg) const {
+    fail_at(n, join(path_, key), msg);
+  }
+  static std::string type_name(const toml::node* n) {
+    switch (n->type()) {
+      case toml::node_type::string: return "a string";
+      case toml::node_type::integer: return "an integer";
+      case toml::node_type::floating_point: return "a number";
+      case toml::node_type::boolean: return "a boolean";
+      case toml::node_type::array: return "an array";
+      case toml::node_type::table: return "a table";
+      default: return "a date/time";
+    }
+  }
+  double read_number(const toml::node* n, const char* key, Range r) const {
+    if (!n->is_number()) fail(n, key, "expected a number, got " + type_name(n));
+    const double x = *n->value<double>();
+    if (!std::isfinite(x)) fail(n, key, "must be finite");
+    if (!r.contains(x)) fail(n, key, format_double(x) + " is out of range " + r.describe());
+    return x;
+  }
+  Vec3 read_vec3(const toml::node* n, const char* key) const {
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 3) fail(n, key, "expected an array of 3 numbers [x, y, z]");
+    double c[3];
+    for (int i = 0; i < 3; ++i) {
+      const toml::node* e = a->get(i);
+      if (!e->is_number()) fail(n, key, "expected an array of 3 numbers [x, y, z]");
+      c[i] = *e->value<double>();
+      if (!std::isfinite(c[i])) fail(n, key, "components must be finite");
+    }
+    return {c[0], c[1], c[2]};
+  }
+  int read_choice(const toml::node* n, const char* key,
+                  std::initializer_list<const char*> names) const {
+    std::string allowed;
+    for (const char* nm : names) allowed += std::string(allowed.empty() ? "" : ", ") + quote(nm);
+    if (!n->is_string()) fail(n, key, "expected one of " + allowed + ", got " + type_name(n));
+    const std::string s = *n->value<std::string>();
+    int idx = 0;
+    for (const char* nm : names) {
+      if (s == nm) return idx;
+      ++idx;
+    }
+    fail(n, key, quote(s) + " is not one of " + allowed);
+  }
+
+  std::string origin_;
+  std::set<std::string> overridden_;
+  std::vector<const toml::table*> stack_;
+  std::vector<std::string> path_;
+  std::set<std::string> used_;
+  std::map<std::string, std::set<std::string>> known_;  // table prefix "a.b." -> keys
+};
+
+// ---------------------------------------------------------------------------------------------
+// Writer: emits every key with its current value.
+class TomlWriter final : public SchemaVisitor {
+ public:
+  std::string str() const { return out_.str(); }
+  void begin_table(const char* name, const char*) override {
+    path_.emplace_back(name);
+    header_written_ = false;
+  }
+  void end_table() override {
+    path_.pop_back();
+    header_written_ = true;  // fields after a sub-table would need a fresh header
+  }
+  void table_array(const char* name, const char*, Scene& s, std::size_t (*size)(const Scene&),
+                   void (*)(Scene&, std::size_t), ElementVisit visit) override {
+    for (std::size_t k = 0; k < size(s); ++k) {
+      out_ << "\n[[" << join(path_, name) << "]]\n";
+      std::vector<std::string> saved;
+      saved.swap(path_);
+      header_written_ = true;
+      visit(*this, s, k);
+      path_.swap(saved);
+    }
+  }
+  void number(const char* k, double& v, Range, const char*, const char*) override {
+    line(k, format_double(v));
+  }
+  void integer(const char* k, int& v, Range, const char*) override { line(k, std::to_string(v)); }
+  void seed(const char* k, std::uint64_t& v, const char*) override { line(k, std::to_string(v)); }
+  void boolean(const char* k, bool& v, const char*) override { line(k, v ? "true" : "false"); }
+  void text(const char* k, std::string& v, const char*) override { line(k, quote(v)); }
+  void vec3(const char* k, Vec3& v, const char*, const char*) override { line(k, vec(v)); }
+  void int_list(const char* k, std::vector<int>& v, const char*) override {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+    line(k, s + "]");
+  }
+  void choice(const char* k, int& v, std::initializer_list<const char*> names,
+              const char*) override {
+    line(k, quote(names.begin()[v]));
+  }
+  void number_or_auto(const char* k, double& v, Range, const char*, const char*) override {
+    line(k, v > 0 ? format_double(v) : "\"auto\"");
+  }
+  void vec3_or_choice(const char* k, Vec3& v, int& mode, std::initializer_list<const char*> names,
+                      int vector_mode, const char*, const char*) override {
+    line(k, mode == vector_mode ? vec(v) : quote(names.begin()[mode]));
+  }
+
+ private:
+  static std::string vec(const Vec3& v) {
+    return "[" + format_double(v.x) + ", " + format_double(v.y) + ", " + format_double(v.z) + "]";
+  }
+  void line(const char* key, const std::string& value) {
+    if (!header_written_ && !path_.empty()) {
+      out_ << "\n[" << join(std::vector<std::string>(path_.begin(), path_.end() - 1), path_.back())
+           << "]\n";
+      header_written_ = true;
+    }
+    out_ << key << " = " << value << "\n";
+  }
+  std::ostringstream out_;
+  std::vector<std::string> path_;
+  bool header_written_ = true;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Markdown reference.
+class DocWriter final : public SchemaVisitor {
+ public:
+  std::string str() const { return out_.str(); }
+  void begin_table(const char* name, const char* doc) override {
+    path_.emplace_back(name);
+    out_ << "\n### `[" << join(std::vector<std::string>(path_.begin(), path_.end() - 1), name)
+         << "]`\n\n" << doc << "\n\n";
+    table_open_ = false;
+  }
+  void end_table() override { path_.pop_back(); table_open_ = false; }
+  void table_array(const char* name, const char* doc, Scene& s, std::size_t (*)(const Scene&),
+                   void (*resize)(Scene&, std::size_t), ElementVisit visit) override {
+    out_ << "\n### `[[" << join(path_, name) << "]]`\n\n" << doc << "\n\n";
+    table_open_ = false;
+    resize(s, 1);
+    visit(*this, s, 0);
+    resize(s, 0);
+    table_open_ = false;
+  }
+  void number(const char* k, double& v, Range r, const char* unit, const char* doc) override {
+    row(k, "number", format_double(v), r.describe(), unit, doc);
+  }
+  void integer(const char* k, int& v, Range r, const char* doc) override {
+    row(k, "integer", std::to_string(v), r.describe(), "-", doc);
+  }
+  void seed(const char* k, std::uint64_t& v, const char* doc) override {
+    row(k, "integer", std::to_string(v), ">= 0", "-", doc);
+  }
+  void boolean(const char* k, bool& v, const char* doc) override {
+    row(k, "boolean", v ? "true" : "false", "", "-", doc);
+  }
+  void text(const char* k, std::string& v, const char* doc) override {
+    row(k, "string", quote(v), "", "-", doc);
+  }
+  void vec3(const char* k, Vec3& v, const char* unit, const char* doc) override {
+    row(k, "[x, y, z]", vec(v), "", unit, doc);
+  }
+  void int_list(const char* k, std::vector<int>& v, const char* doc) override {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+    row(k, "integer array", s + "]", "", "-", doc);
+  }
+  void choice(const char* k, int& v, std::initializer_list<const char*> names,
+              const char* doc) override {
+    std::string allowed;
+    for (const char* n : names) allowed += std::string(allowed.empty() ? "" : ", ") + quote(n);
+    row(k, "string", quote(names.begin()[v]), allowed, "-", doc);
+  }
+  void number_or_auto(const char* k, double& v, Range r, const char* unit,
+                      const char* doc) override {
+    row(k, "number or \"auto\"", v > 0 ? format_double(v) : "\"auto\"", r.describe(), unit, doc);
+  }
+  void vec3_or_choice(const char* k, Vec3& v, int& mode, std::initializer_list<const char*> names,
+                      int vector_mode, const char* unit, const char* doc) override {
+    std::string allowed;
+    for (const char* n : names) allowed += std::string(allowed.empty() ? "" : ", ") + quote(n);
+    row(k, "string or [x, y, z]", mode == vector_mode ? vec(v) : quote(names.begin()[mode]),
+        allowed + " or a vector", unit, doc);
+  }
+
+ private:
+  static std::string vec(const Vec3& v) {
+    return "[" + format_double(v.x) + ", " + format_double(v.y) + ", " + format_double(v.z) + "]";
+  }
+  void row(const char* key, const char* type, const std::string& def, const std::string& range,
+           const char* unit, const char* doc) {
+    if (!table_open_) {
+      out_ << "| key | type | default | allowed | unit | meaning |\n|---|---|---|---|---|---|\n";
+      table_open_ = true;
+    }
+    out_ << "| `" << key << "` | " << type << " | `" << def << "` | " << range << " | " << unit
+         << " | " << doc << " |\n";
+  }
+  std::ostringstream out_;
+  std::vector<std::string> path_;
+  bool table_open_ = false;
+};
+
+// Applies one --set key.path=value to the tree. A value that is not TOML is taken as a string.
+std::string apply_override(toml::table& root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("--set " + assignment + ": expected key.path=value");
+  const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string p; std::getline(ss, p, '.');) {
+    if (p.empty() || p.find_first_of("[] ") != std::string::npos)
+      throw InputError("--set " + assignment + ": bad key path '" + key + "'");
+    parts.push_back(p);
+  }
+  toml::table* t = &root;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    toml::node* n = t->get(parts[i]);
+    if (!n) {
+      t->insert(parts[i], toml::table{});
+      n = t->get(parts[i]);
+    }
+    if (!n->is_table())
+      throw InputError("--set " + assignment + ": '" + parts[i] + "' is not a table");
+    t = n->as_table();
+  }
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{};
+    parsed.insert("v", value);
+  }
+  parsed.get("v")->visit([&](auto& x) { t->insert_or_assign(parts.back(), x); });
+  return key;
+}
+
+void validate(Scene& s, const TomlReader& r) {
+  auto fail = [&](const std::string& key, const std::string& msg) {
+    r.fail_at(nullptr, key, msg);
+  };
+  if (r.present("tablets.count") && r.present("tablets.fill"))
+    fail("tablets.count", "tablets.count and tablets.fill are exclusive; give one");
+  if (!s.tablets.initial.empty() && (r.present("tablets.count") || r.present("tablets.fill")))
+    fail("tablets.initial", "tablets.initial replaces count/fill; remove those keys");
+  if (!s.drum.enabled && s.tablets.count == 0 && s.tablets.initial.empty())
+    fail("tablets.count", "without a drum, give tablets.count or tablets.initial");
+  if (s.tablets.diameter_std > 0.25 * s.tablets.diameter)
+    fail("tablets.diameter_std", "must be <= 0.25 x tablets.diameter");
+  for (std::size_t k = 0; k < s.planes.size(); ++k) {
+    const double len = norm(s.planes[k].normal);
+    if (!(len > 0)) fail("planes[" + std::to_string(k) + "].normal", "must be non-zero");
+    s.planes[k].normal = s.planes[k].normal / len;
+  }
+  if (s.spray.direction_mode == SprayDirection::kVector) {
+    const double len = norm(s.spray.direction);
+    if (!(len > 0)) fail("spray.direction", "must be non-zero");
+    s.spray.direction = s.spray.direction / len;
+  }
+  if (s.drum.enabled && s.tablets.diameter >= 0.5 * s.drum.diameter)
+    fail("tablets.diameter", "tablets must be smaller than half the drum diameter");
+}
+
+Scene parse_tree(toml::table& root, const std::string& origin,
+                 const std::vector<std::string>& overrides) {
+  std::set<std::string> overridden;
+  for (const auto& o : overrides) overridden.insert(apply_override(root, o));
+  Scene scene;
+  TomlReader reader(root, origin, overridden);
+  visit_scene(reader, scene);
+  reader.check_unknown(root, "");
+  validate(scene, reader);
+  return scene;
+}
+
+}  // namespace
+
+Scene parse_scene(std::string_view text, const std::string& origin,
+                  const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    throw InputError(origin + ":" + std::to_string(e.source().begin.line) + ":" +
+                     std::to_string(e.source().begin.column) + ": TOML syntax error: " +
+                     std::string(e.description()));
+  }
+  Scene scene = parse_tree(root, origin, overrides);
+  scene.name = std::filesystem::path(origin).stem().string();
+  return scene;
+}
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(path + ": scene file not found");
+  if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, not a scene file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open scene file for reading");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  Scene scene = parse_scene(buf.str(), path, overrides);
+  scene.source_path = path;
+  // Relative CSV paths are relative to the scene file.
+  if (!scene.tablets.initial.empty() && fs::path(scene.tablets.initial).is_relative())
+    scene.tablets.initial =
+        (fs::path(path).parent_path() / scene.tablets.initial).lexically_normal().string();
+  return scene;
+}
+
+std::string scene_to_toml(const Scene& scene) {
+  Scene copy = scene;
+  TomlWriter w;
+  visit_scene(w, copy);
+  return "# drumsim resolved scene '" + scene.name + "': every key, defaults filled in.\n" +
+         w.str();
+}
+
+std::string scene_schema_markdown() {
+  Scene defaults;
+  DocWriter w;
+  visit_scene(w, defaults);
+  return w.str();
+}
+
+}  // namespace drumsim

@@ -1,0 +1,25 @@
+// Reading, validating and writing scene files (TOML). Errors name file:line and key.
+#pragma once
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/scene.h"
+
+namespace drumsim {
+
+// Parses and validates a scene file; `overrides` are "key.path=value" strings (--set) applied
+// on top of the file. Throws InputError naming file, line and key.
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// Same, from text; `origin` names the text in messages and sets scene.name/paths.
+Scene parse_scene(std::string_view text, const std::string& origin,
+                  const std::vector<std::string>& overrides = {});
+
+// The resolved scene as TOML: every key with its value, defaults filled in. Round-trips.
+std::string scene_to_toml(const Scene& scene);
+
+// Markdown reference of every key (docs/scene-format.md is generated from this).
+std::string scene_schema_markdown();
+
+}  // namespace drumsim

@@ -1,0 +1,175 @@
+#include "io/scene_schema.h"
+
+#include <cstdio>
+
+namespace drumsim {
+
+std::string Range::describe() const {
+  char buf[128];
+  const bool has_lo = lo > -1e307, has_hi = hi < 1e307;
+  if (has_lo && has_hi)
+    std::snprintf(buf, sizeof buf, "%s%g, %g%s", lo_open ? "(" : "[", lo, hi, hi_open ? ")" : "]");
+  else if (has_lo)
+    std::snprintf(buf, sizeof buf, "%s %g", lo_open ? ">" : ">=", lo);
+  else if (has_hi)
+    std::snprintf(buf, sizeof buf, "%s %g", hi_open ? "<" : "<=", hi);
+  else
+    std::snprintf(buf, sizeof buf, "any");
+  return buf;
+}
+
+namespace {
+
+template <typename E>
+int& as_int(E& e) {
+  static_assert(sizeof(E) == sizeof(int));
+  return reinterpret_cast<int&>(e);
+}
+
+void visit_material(SchemaVisitor& v, MaterialDef& m) {
+  v.number("density", m.density, Range::positive(), "kg/m^3", "Solid density.");
+  v.number("youngs_modulus", m.youngs_modulus, Range::positive(), "Pa", "Young's modulus E.");
+  v.number("poisson_ratio", m.poisson_ratio, {-1, 0.5, true, true}, "-", "Poisson ratio nu.");
+  v.number("restitution", m.restitution, {0, 1, true, false}, "-",
+           "Normal coefficient of restitution e in (0, 1]. For [material.wall]: e of "
+           "tablet-wall impacts.");
+  v.number("friction", m.friction, Range::non_negative(), "-",
+           "Coulomb sliding friction mu. For [material.wall]: mu of tablet-wall contacts.");
+}
+
+void visit_plane(SchemaVisitor& v, Scene& s, std::size_t k) {
+  PlaneDef& p = s.planes[k];
+  v.vec3("point", p.point, "m", "A point on the plane.");
+  v.vec3("normal", p.normal, "-", "Normal pointing to the side where tablets are (normalised).");
+}
+
+}  // namespace
+
+void visit_scene(SchemaVisitor& v, Scene& s) {
+  v.begin_table("simulation", "Run length, time step and seed.");
+  v.number("duration", s.simulation.duration, Range::positive(), "s",
+           "Drum rotation time after settling (the paper's T0 = 10 s); the analysis window.");
+  v.number("settle", s.simulation.settle, Range::non_negative(), "s",
+           "Minimum settling time under gravity before rotation; settling continues until the "
+           "bed is at rest (fastest tablet < 5 mm/s), for at most 10x this time.");
+  v.number_or_auto("dt", s.simulation.dt, Range::positive(), "s",
+                   "Time step, or \"auto\" = min(0.2 Rayleigh time, Hertz contact time / 30).");
+  v.seed("seed", s.simulation.seed, "Seed of the random fill (non-negative integer).");
+  v.end_table();
+
+  v.begin_table("world", "Body forces.");
+  v.vec3("gravity", s.world.gravity, "m/s^2", "Gravity vector.");
+  v.end_table();
+
+  v.begin_table("drum", "The drum: a cylinder about the z axis, centred at the origin.");
+  v.boolean("enabled", s.drum.enabled, "false removes the drum (tests: planes only).");
+  v.number("diameter", s.drum.diameter, Range::positive(), "m", "Inner diameter.");
+  v.number("length", s.drum.length, Range::positive(), "m",
+           "Axial length; the drum spans z in [-L/2, L/2].");
+  v.number("rpm", s.drum.rpm, Range::between(-1e4, 1e4), "rev/min", "Rotation speed about +z.");
+  v.choice("end_walls", as_int(s.drum.end_walls), {"rotating", "stationary", "none"},
+           "Flat end walls at z = +-L/2: turning with the drum, fixed, or absent.");
+  v.end_table();
+
+  v.begin_table("material", "Materials.");
+  v.begin_table("tablet", "Tablet material; its e and mu govern tablet-tablet contacts.");
+  visit_material(v, s.tablet_material);
+  v.end_table();
+  v.begin_table("wall", "Drum and plane material; its e and mu govern tablet-wall contacts.");
+  visit_material(v, s.wall_material);
+  v.end_table();
+  v.end_table();
+
+  v.begin_table("tablets", "The tablets (spheres).");
+  v.number("diameter", s.tablets.diameter, Range::positive(), "m", "Mean diameter.");
+  v.number("diameter_std", s.tablets.diameter_std, Range::non_negative(), "m",
+           "Standard deviation of a normal size distribution (truncated at +-2 sigma, and at "
+           "0.5x..1.5x the mean); 0 = one size.");
+  v.integer("count", s.tablets.count, Range::between(0, 5e6),
+            "Number of tablets; 0 = derive from fill. Exclusive with fill.");
+  v.number("fill", s.tablets.fill, {0, 0.6, true, false}, "-",
+           "Bulk bed volume / drum volume in (0, 0.6]; N = fill V_drum phi / V_tablet.");
+  v.number("packing_fraction", s.tablets.packing_fraction, {0, 0.74, true, false}, "-",
+           "Solid fraction phi of the bulk bed used to turn fill into a count.");
+  v.text("initial", s.tablets.initial,
+         "CSV with header id,x,y,z,vx,vy,vz,wx,wy,wz,r replacing the random fill and settling "
+         "(relative paths are relative to the scene file).");
+  v.end_table();
+
+  v.table_array(
+      "planes", "Extra static planes (any number).", s,
+      [](const Scene& sc) { return sc.planes.size(); },
+      [](Scene& sc, std::size_t n) { sc.planes.resize(n); }, visit_plane);
+
+  v.begin_table("contact", "Contact-model options.");
+  v.choice("tangential_damping", as_int(s.contact.tangential_damping), {"hertz-mindlin", "tsuji"},
+           "hertz-mindlin: eta_t = 2 sqrt(5/6) beta sqrt(m* k_t) (LIGGGHTS/EDEM); tsuji: "
+           "eta_t = eta_n (Tsuji et al. 1992).");
+  v.choice("slip_direction", as_int(s.contact.slip_direction), {"spring", "velocity"},
+           "Direction of the sliding force: along the tangential spring (continuous, "
+           "LIGGGHTS) or along the slip velocity (the paper's eq. 11).");
+  v.number("max_overlap", s.contact.max_overlap, {0, 1, true, false}, "-",
+           "Instability guard: an overlap above this fraction of the smaller radius stops the "
+           "run.");
+  v.end_table();
+
+  v.begin_table("spray", "The spray zone (analysis).");
+  v.number("diameter", s.spray.diameter, Range::positive(), "m", "Spray circle diameter.");
+  v.number("threshold", s.spray.threshold, {0, 1, false, true}, "-",
+           "alpha above which a tablet counts as sprayed (paper: 0.5).");
+  v.vec3_or_choice("center", s.spray.center, as_int(s.spray.center_mode), {"surface"}, 1, "m",
+                   "\"surface\" = centre of the fitted free surface at the axial middle, or a "
+                   "point [x, y, z].");
+  v.vec3_or_choice("direction", s.spray.direction, as_int(s.spray.direction_mode),
+                   {"surface-normal", "vertical"}, 2, "-",
+                   "Spray direction (towards the bed): \"surface-normal\" (inward normal of the "
+                   "fitted surface), \"vertical\" (along gravity), or a vector.");
+  v.end_table();
+
+  v.begin_table("analysis", "Coating statistics options.");
+  v.number("start", s.analysis.start, Range::non_negative(), "s",
+           "Skip this much rotation time before counting events.");
+  v.number("debounce", s.analysis.debounce, Range::non_negative(), "s",
+           "Events separated by less than this merge in the debounced statistics (0 = off).");
+  v.int_list("alpha_trace_ids", s.analysis.alpha_trace_ids,
+             "Tablet ids whose alpha(t) goes to alpha_trace.csv.");
+  v.number("repose_tolerance_deg", s.analysis.repose_tolerance_deg, Range::positive(), "deg",
+           "Steady state: the repose angle stays within this band of its final mean.");
+  v.end_table();
+
+  v.begin_table("output", "What is written and how often.");
+  v.number("trajectory_interval", s.output.trajectory_interval, Range::non_negative(), "s",
+           "Interval of trajectory.csv frames; 0 = no trajectory.");
+  v.number("sample_interval", s.output.sample_interval, Range::positive(), "s",
+           "Analysis sampling interval (alpha per tablet).");
+  v.number("frame_interval", s.output.frame_interval, Range::non_negative(), "s",
+           "Interval of PNG frames; 0 = no frames (a final snapshot is still written).");
+  v.number("checkpoint_interval", s.output.checkpoint_interval, Range::non_negative(), "s",
+           "Interval of checkpoints; 0 = none.");
+  v.integer("trajectory_precision", s.output.trajectory_precision, Range::between(3, 17),
+            "Significant digits in trajectory.csv (17 = exact round trip).");
+  v.end_table();
+
+  v.begin_table("render", "Off-screen rendering.");
+  v.integer("width", s.render.width, Range::between(16, 8192), "Image width [px].");
+  v.integer("height", s.render.height, Range::between(16, 8192), "Image height [px].");
+  v.choice("camera", as_int(s.render.camera), {"end", "oblique", "nozzle"},
+           "end: along the drum axis (cross-section); oblique: three-quarter view; nozzle: "
+           "from the spray nozzle along the spray direction.");
+  v.choice("color", as_int(s.render.color), {"uniform", "id", "alpha", "coating", "speed"},
+           "Tablet colours: one colour, per-id, current alpha, accumulated surface time, speed.");
+  v.end_table();
+
+  v.begin_table("backend", "Backend-specific settings.");
+  v.begin_table("bullet", "Bullet rigid-body backend.");
+  v.number("dt", s.bullet.dt, Range::positive(), "s", "Bullet's fixed internal step.");
+  v.integer("solver_iterations", s.bullet.solver_iterations, Range::between(1, 10000),
+            "Sequential-impulse solver iterations.");
+  v.boolean("split_impulse", s.bullet.split_impulse, "Split-impulse penetration recovery.");
+  v.number("rolling_friction", s.bullet.rolling_friction, Range::non_negative(), "m",
+           "Bullet rolling friction (a length).");
+  v.end_table();
+  v.end_table();
+}
+
+}  // namespace drumsim

@@ -1,0 +1,27 @@
+// Tablet tables as CSV: the initial-state file (header id,x,y,z,vx,vy,vz,wx,wy,wz,r) and the
+// trajectory (header t,id,x,y,z,vx,vy,vz,wx,wy,wz,r, frames in time order).
+#pragma once
+#include <functional>
+#include <string>
+
+#include "core/frame.h"
+#include "core/model.h"
+#include "io/atomic_file.h"
+
+namespace drumsim {
+
+inline constexpr const char* kInitialHeader = "id,x,y,z,vx,vy,vz,wx,wy,wz,r";
+inline constexpr const char* kTrajectoryHeader = "t,id,x,y,z,vx,vy,vz,wx,wy,wz,r";
+
+// Reads an initial-state CSV. Throws InputError naming file:line and column for a missing file,
+// bad header, bad number, NaN/inf, non-positive radius or duplicate id.
+TabletSet read_initial_csv(const std::string& path);
+void write_initial_csv(const std::string& path, const State& s, const Model& m);
+
+// Appends one frame to an open trajectory file (header written by the caller).
+void write_trajectory_frame(AtomicFile& f, const FrameView& frame, int precision);
+
+// Streams the frames of a trajectory CSV to `on_frame`. Throws InputError on malformed input.
+void read_trajectory_csv(const std::string& path, const std::function<void(const Frame&)>& on_frame);
+
+}  // namespace drumsim

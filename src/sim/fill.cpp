@@ -1,0 +1,97 @@
+#include "sim/fill.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <string>
+
+#include "core/error.h"
+
+namespace drumsim {
+namespace {
+
+struct Rng {
+  std::mt19937_64 gen;
+  explicit Rng(std::uint64_t seed) : gen(seed) {}
+  double uniform() { return static_cast<double>(gen() >> 11) * 0x1.0p-53; }  // [0, 1)
+  double normal() {  // Box-Muller
+    const double u1 = 1.0 - uniform(), u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.141592653589793 * u2);
+  }
+};
+
+}  // namespace
+
+TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
+  Rng rng(seed);
+  const double r_mean = 0.5 * scene.tablets.diameter;
+  const double r_sd = 0.5 * scene.tablets.diameter_std;
+
+  // Radii: normal, truncated at +-2 sigma and to [0.5, 1.5] x mean.
+  std::vector<double> radius(count, r_mean);
+  if (r_sd > 0)
+    for (double& r : radius) {
+      do {
+        r = r_mean + r_sd * rng.normal();
+      } while (std::abs(r - r_mean) > 2 * r_sd || r < 0.5 * r_mean || r > 1.5 * r_mean);
+    }
+  const double r_max = count ? *std::max_element(radius.begin(), radius.end()) : r_mean;
+
+  // Lattice sites inside the container, with one random offset for the whole lattice.
+  const double a = 2.2 * r_max;
+  const double margin = 1.2 * r_max;  // > r_max + sqrt(3) jitter: clear of the walls
+  double lo[3], hi[3];
+  if (scene.drum.enabled) {
+    const double rd = 0.5 * scene.drum.diameter, hl = 0.5 * scene.drum.length;
+    lo[0] = lo[1] = -rd; hi[0] = hi[1] = rd;
+    lo[2] = -hl; hi[2] = hl;
+  } else {
+    // No drum: a cube of sites above the origin big enough for the count.
+    const double side = a * std::ceil(std::cbrt(static_cast<double>(count)) + 1);
+    lo[0] = lo[2] = -0.5 * side; hi[0] = hi[2] = 0.5 * side;
+    lo[1] = margin; hi[1] = margin + side;
+  }
+  double offset[3];
+  for (double& o : offset) o = a * rng.uniform();
+  struct Site { double x, y, z, key; };
+  std::vector<Site> sites;
+  const double rd_in = 0.5 * scene.drum.diameter - margin;
+  const double hl_in = 0.5 * scene.drum.length - margin;
+  for (double z = lo[2] + offset[2] - a; z <= hi[2]; z += a)
+    for (double y = lo[1] + offset[1] - a; y <= hi[1]; y += a)
+      for (double x = lo[0] + offset[0] - a; x <= hi[0]; x += a) {
+        if (scene.drum.enabled) {
+          if (std::hypot(x, y) > rd_in || std::abs(z) > hl_in) continue;
+        } else if (x < lo[0] || x > hi[0] || y < lo[1] || y > hi[1] || z < lo[2] || z > hi[2]) {
+          continue;
+        }
+        sites.push_back({x, y, z, 0});
+      }
+  if (static_cast<int>(sites.size()) < count)
+    throw InputError("tablets: " + std::to_string(count) + " tablets do not fit into the drum (" +
+                     std::to_string(sites.size()) +
+                     " places at the fill spacing); lower tablets.count or tablets.fill");
+
+  // Lowest sites first (along gravity), ties in random order.
+  const Vec3 g = norm(scene.world.gravity) > 0 ? normalized(scene.world.gravity) : Vec3{0, -1, 0};
+  for (Site& s : sites) s.key = dot(Vec3{s.x, s.y, s.z}, g) * -1.0 + 1e-9 * a * rng.uniform();
+  std::sort(sites.begin(), sites.end(), [](const Site& p, const Site& q) { return p.key < q.key; });
+
+  TabletSet t;
+  t.id.resize(count);
+  std::iota(t.id.begin(), t.id.end(), 0);
+  t.radius = radius;
+  t.pos.resize(3 * count);
+  t.vel.assign(3 * count, 0.0);
+  t.omega.assign(3 * count, 0.0);
+  const double jitter = 0.09 * r_max;
+  for (int i = 0; i < count; ++i) {
+    t.pos[3 * i] = sites[i].x + jitter * (2 * rng.uniform() - 1);
+    t.pos[3 * i + 1] = sites[i].y + jitter * (2 * rng.uniform() - 1);
+    t.pos[3 * i + 2] = sites[i].z + jitter * (2 * rng.uniform() - 1);
+  }
+  return t;
+}
+
+}  // namespace drumsim

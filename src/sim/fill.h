@@ -1,0 +1,20 @@
+// The seeded random fill: a jittered lattice in the lower drum, filled from the bottom up.
+//
+// Sites of a cubic lattice with spacing 2.2 r_max (solid fraction ~0.39, well below jamming, so
+// the bed settles a short distance) are laid out inside the drum, with a random offset of the
+// whole lattice. The lowest N sites (ties broken randomly) receive a tablet displaced by a random
+// jitter of up to +-0.09 r_max per axis, which keeps every pair apart (gap >= 0.02 r_max). Sizes
+// come from a normal distribution when tablets.diameter_std > 0. Deterministic for a seed: the
+// generator is std::mt19937_64 and the distributions are hand-written (portable bits).
+#pragma once
+#include <cstdint>
+
+#include "core/model.h"
+#include "core/scene.h"
+
+namespace drumsim {
+
+// Throws InputError when `count` tablets do not fit into the drum.
+TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed);
+
+}  // namespace drumsim

@@ -1,0 +1,103 @@
+#include "sim/prepare.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "backends/backend.h"
+#include "core/error.h"
+#include "io/tablet_csv.h"
+#include "sim/fill.h"
+
+namespace drumsim {
+
+double bed_fill_fraction(const Model& model, const State& s) {
+  if (!model.drum_enabled || s.n == 0) return 0;
+  const double rd = model.drum_radius;
+  // Column tops across the central 80 % of the chord, in columns one diameter wide.
+  const double width = 2 * model.r_max;
+  const int cols = std::max(1, static_cast<int>(1.6 * rd / width));
+  std::vector<double> top(cols, -1e300);
+  for (int i = 0; i < s.n; ++i) {
+    const double x = s.pos[3 * i];
+    const int c = static_cast<int>((x + 0.8 * rd) / width);
+    if (c < 0 || c >= cols) continue;
+    top[c] = std::max(top[c], s.pos[3 * i + 1] + model.radius[i]);
+  }
+  std::vector<double> tops;
+  for (double t : top)
+    if (t > -1e300) tops.push_back(t);
+  if (tops.empty()) return 0;
+  std::nth_element(tops.begin(), tops.begin() + tops.size() / 2, tops.end());
+  const double h = std::clamp(tops[tops.size() / 2], -rd, rd);
+  // Circular segment below y = h: area = R^2 acos(-h/R) + h sqrt(R^2 - h^2).
+  const double area = rd * rd * std::acos(-h / rd) + h * std::sqrt(rd * rd - h * h);
+  return area / (std::numbers::pi * rd * rd);
+}
+
+Prepared prepare(const Scene& scene, const SettleProgress& progress) {
+  // Tablets: from the CSV, or the random fill sized by count or fill.
+  TabletSet tablets;
+  if (!scene.tablets.initial.empty()) {
+    tablets = read_initial_csv(scene.tablets.initial);
+  } else {
+    const std::int64_t count =
+        scene.tablets.count > 0 ? scene.tablets.count : tablets_for_fill(scene);
+    if (count < 1)
+      throw InputError("tablets: the fill gives no tablets; raise tablets.fill or set count");
+    if (count > kMaxTablets)
+      throw InputError("tablets: " + std::to_string(count) + " tablets requested; the limit is " +
+                       std::to_string(kMaxTablets) + " (it would need about " +
+                       std::to_string(count * 600 / (1 << 20)) + " MiB); lower the count/fill");
+    tablets = make_random_fill(scene, static_cast<int>(count), scene.simulation.seed);
+  }
+  double v_max = 0;
+  for (int i = 0; i < tablets.size(); ++i)
+    v_max = std::max(v_max, std::hypot(tablets.vel[3 * i], tablets.vel[3 * i + 1],
+                                       tablets.vel[3 * i + 2]));
+
+  Prepared p;
+  p.timestep = resolve_time_step(scene, tablets.radius, v_max);
+  p.model = compile_model(scene, tablets.radius, p.timestep.dt);
+  p.state = make_state(tablets);
+
+  // Settle the random fill with the drum at rest, until the fastest tablet is below kRestSpeed.
+  if (scene.tablets.initial.empty()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Model still = p.model;
+    still.omega = 0;
+    BackendOptions opts;
+    auto dem = make_backend("dem", opts);
+    dem->init(still, p.state);
+    const int chunk = std::max(1, static_cast<int>(std::lround(0.02 / still.dt)));
+    const double t_min = scene.simulation.settle;
+    const double t_max = std::max(kMaxSettleFactor * scene.simulation.settle, 0.5);
+    SettleReport& r = p.settle;
+    r.performed = true;
+    for (;;) {
+      dem->step(still, p.state, chunk);
+      r.time += chunk * still.dt;
+      r.max_speed = 0;
+      for (int i = 0; i < p.state.n; ++i)
+        r.max_speed = std::max(r.max_speed, std::hypot(p.state.vel[3 * i], p.state.vel[3 * i + 1],
+                                                       p.state.vel[3 * i + 2]));
+      if (progress) progress(r.time, r.max_speed);
+      r.at_rest = r.max_speed < kRestSpeed;
+      if ((r.time >= t_min && r.at_rest) || r.time >= t_max) break;
+    }
+    r.max_overlap_ratio = dem->max_overlap_ratio();
+    r.fill_fraction = bed_fill_fraction(p.model, p.state);
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // Rotation starts from rest at t = 0 with the drum at angle 0.
+    std::fill(p.state.vel.begin(), p.state.vel.end(), 0.0);
+    std::fill(p.state.omega.begin(), p.state.omega.end(), 0.0);
+  }
+  p.state.time = 0;
+  p.state.step = 0;
+  p.state.drum_angle = 0;
+  return p;
+}
+
+}  // namespace drumsim

@@ -1,0 +1,53 @@
+// The rotation phase: steps a backend over simulation.duration and calls observers at their
+// intervals (trajectory, analysis samples, frames). Observers read the State; they never see
+// the backend.
+#pragma once
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "backends/backend.h"
+#include "core/model.h"
+#include "core/scene.h"
+
+namespace drumsim {
+
+class RunObserver {
+ public:
+  virtual ~RunObserver() = default;
+  // Interval between calls of on_sample [s]; <= 0 means never (only start/finish).
+  virtual double interval() const = 0;
+  virtual void on_start(const Model&, const State&) {}
+  virtual void on_sample(const Model& model, const State& state) = 0;
+  // Called once after the last step; writes the observer's files into `dir` and adds its
+  // fields to the summary.
+  virtual void on_finish(const Model&, const State&, const std::string& dir,
+                         nlohmann::json& summary) = 0;
+};
+
+struct RunStats {
+  std::int64_t steps = 0;
+  double simulated_s = 0;
+  double wall_s = 0;       // stepping only
+  double particle_steps_per_s = 0;
+  bool interrupted = false;
+};
+
+struct RunOptions {
+  bool progress = true;              // progress line on stderr (only when it is a terminal)
+  std::string label = "run";
+  const std::atomic<bool>* stop = nullptr;  // set asynchronously to stop after the current step
+};
+
+// Runs `duration` seconds of rotation. Observers are called at t = 0 (on_start + on_sample) and
+// whenever the step count reaches a multiple of round(interval / dt).
+RunStats run_rotation(const Model& model, State& state, Backend& backend, double duration,
+                      const std::vector<RunObserver*>& observers, const RunOptions& options);
+
+// "1:23" style duration for progress lines.
+std::string format_clock(double seconds);
+
+}  // namespace drumsim

@@ -1,0 +1,18 @@
+# One GoogleTest executable per area; ctest discovers every TEST.
+# drumsim_test(<name> SOURCES ... LIBS ...)
+function(drumsim_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE DRUMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             DRUMSIM_BINARY="$<TARGET_FILE:drumsim>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+# Each area's tests live in their own folder, added when present.
+file(GLOB _areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(_dir ${_areas})
+  if(IS_DIRECTORY ${_dir} AND EXISTS ${_dir}/CMakeLists.txt)
+    add_subdirectory(${_dir})
+  endif()
+endforeach()
