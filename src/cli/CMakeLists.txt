@@ -2,8 +2,10 @@ add_library(drumsim_job job.cpp observers.cpp)
 target_link_libraries(drumsim_job PUBLIC drumsim_sim drumsim_analysis)
 if(TARGET drumsim_render)
   target_link_libraries(drumsim_job PUBLIC drumsim_render)
-  target_compile_definitions(drumsim_job PRIVATE DRUMSIM_HAVE_RENDER)
+  target_compile_definitions(drumsim_job PUBLIC DRUMSIM_HAVE_RENDER)
 endif()
 
-add_executable(drumsim main.cpp cmd_run.cpp)
+# Every subcommand lives in its own cmd_<name>.cpp and is registered in main.cpp.
+file(GLOB DRUMSIM_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_executable(drumsim main.cpp ${DRUMSIM_COMMANDS})
 target_link_libraries(drumsim PRIVATE drumsim_job CLI11::CLI11)
