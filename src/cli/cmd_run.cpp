@@ -38,7 +38,6 @@ Command add_run_command(CLI::App& app) {
             o.quiet = a->quiet;
             o.out_dir = a->out.empty() ? "runs/" + scene.name : a->out;
             o.stop = &g_stop;
-            ensure_output_dir(o.out_dir);
             std::signal(SIGINT, on_signal);
             std::signal(SIGTERM, on_signal);
             const Prepared p = prepare_with_progress(scene, true, a->quiet);

@@ -6,8 +6,45 @@
 
 namespace drumsim {
 
+double tsuji_restitution(double a) {
+  // RK4 on (xi, u = xi'); d tau small against the dimensionless contact time (~3.2).
+  auto accel = [a](double xi, double u) {
+    if (xi <= 0) return 0.0;
+    const double f = xi * std::sqrt(xi) + a * std::sqrt(std::sqrt(xi)) * u;
+    return f > 0 ? -f : 0.0;
+  };
+  const double h = 1e-3;
+  double xi = 0, u = 1;
+  for (int k = 0; k < 1000000; ++k) {
+    const double k1x = u, k1u = accel(xi, u);
+    const double k2x = u + 0.5 * h * k1u, k2u = accel(xi + 0.5 * h * k1x, u + 0.5 * h * k1u);
+    const double k3x = u + 0.5 * h * k2u, k3u = accel(xi + 0.5 * h * k2x, u + 0.5 * h * k2u);
+    const double k4x = u + h * k3u, k4u = accel(xi + h * k3x, u + h * k3u);
+    xi += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    u += h / 6 * (k1u + 2 * k2u + 2 * k3u + k4u);
+    if (xi <= 0 && k > 0) return -u;
+  }
+  return 0;  // never separates (not reached for a >= 0)
+}
+
+double tsuji_alpha_for_restitution(double e) {
+  if (e >= 1) return 0;
+  double lo = 0, hi = 1;
+  while (tsuji_restitution(hi) > e) hi *= 2;
+  for (int it = 0; it < 60 && hi - lo > 1e-12; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (tsuji_restitution(mid) > e ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double closed_form_alpha(double e) {
+  const double ln_e = std::log(e);
+  return std::sqrt(5.0) * -ln_e / std::sqrt(ln_e * ln_e + std::numbers::pi * std::numbers::pi);
+}
+
 PairLaw make_pair_law(const MaterialDef& a, const MaterialDef& b, double restitution,
-                      double friction) {
+                      double friction, DampingCalibration calibration) {
   PairLaw law;
   // 1/E* = (1-nu_a^2)/E_a + (1-nu_b^2)/E_b
   law.e_star = 1.0 / ((1 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus +
@@ -15,10 +52,11 @@ PairLaw make_pair_law(const MaterialDef& a, const MaterialDef& b, double restitu
   // 1/G* = 2(2-nu_a)(1+nu_a)/E_a + 2(2-nu_b)(1+nu_b)/E_b
   law.g_star = 1.0 / (2 * (2 - a.poisson_ratio) * (1 + a.poisson_ratio) / a.youngs_modulus +
                       2 * (2 - b.poisson_ratio) * (1 + b.poisson_ratio) / b.youngs_modulus);
-  // Damping ratio from e; e = 1 gives no damping. alpha* = sqrt(5) beta (Antypov & Elliott 2011).
-  const double ln_e = std::log(restitution);
-  law.beta_abs = -ln_e / std::sqrt(ln_e * ln_e + std::numbers::pi * std::numbers::pi);
-  law.alpha_star = std::sqrt(5.0) * law.beta_abs;
+  // Dashpot from e with m*: e is then independent of impact speed (Antypov & Elliott 2011).
+  law.alpha_star = calibration == DampingCalibration::kExact
+                       ? tsuji_alpha_for_restitution(restitution)
+                       : closed_form_alpha(restitution);
+  law.beta_abs = law.alpha_star / std::sqrt(5.0);
   law.mu = friction;
   law.restitution = restitution;
   return law;
@@ -55,9 +93,11 @@ Model compile_model(const Scene& scene, const std::vector<double>& radius, doubl
   // Tablet-tablet uses the tablet material's e and mu; tablet-wall the wall table's.
   m.tablet_tablet = make_pair_law(scene.tablet_material, scene.tablet_material,
                                   scene.tablet_material.restitution,
-                                  scene.tablet_material.friction);
+                                  scene.tablet_material.friction,
+                                  scene.contact.damping_calibration);
   m.tablet_wall = make_pair_law(scene.tablet_material, scene.wall_material,
-                                scene.wall_material.restitution, scene.wall_material.friction);
+                                scene.wall_material.restitution, scene.wall_material.friction,
+                                scene.contact.damping_calibration);
   m.tangential_damping = scene.contact.tangential_damping;
   m.slip_direction = scene.contact.slip_direction;
   m.max_overlap = scene.contact.max_overlap;

@@ -16,14 +16,24 @@ namespace drumsim {
 struct PairLaw {
   double e_star = 0;      // effective Young's modulus E* [Pa]
   double g_star = 0;      // effective shear modulus G* [Pa]
-  double alpha_star = 0;  // Tsuji dashpot factor for m*: sqrt(5)(-ln e)/sqrt(pi^2 + ln^2 e)
-  double beta_abs = 0;    // |ln e| / sqrt(ln^2 e + pi^2)
+  double alpha_star = 0;  // Tsuji dashpot factor with m*, calibrated so the impact gives e
+  double beta_abs = 0;    // alpha* / sqrt(5): the Hertz-Mindlin damping ratio (tangential)
   double mu = 0;          // Coulomb friction coefficient
   double restitution = 1;
 };
 
+// Restitution of the dimensionless Tsuji-Hertz contact xi'' = -xi^{3/2} - a xi^{1/4} xi'
+// (force clamped at zero: no attraction), entered at xi = 0, xi' = 1. Every Hertz-Tsuji impact
+// maps onto it (delta = delta_0 xi, t = t_0 tau), so e depends on a = alpha* alone.
+double tsuji_restitution(double alpha_star);
+// The alpha* that gives restitution e exactly (inverse of tsuji_restitution, by bisection).
+double tsuji_alpha_for_restitution(double e);
+// The closed form sqrt(5) (-ln e) / sqrt(pi^2 + ln^2 e) (LIGGGHTS/EDEM): exact only without the
+// no-attraction clamp; it overshoots e at low e (0.3 -> 0.40).
+double closed_form_alpha(double e);
+
 PairLaw make_pair_law(const MaterialDef& a, const MaterialDef& b, double restitution,
-                      double friction);
+                      double friction, DampingCalibration calibration = DampingCalibration::kExact);
 
 struct Model {
   // Tablets (n): constant per-tablet properties.

@@ -54,11 +54,13 @@ struct PlaneDef {
 };
 
 enum class TangentialDamping { kHertzMindlin, kTsuji };
+enum class DampingCalibration { kExact, kClosedForm };
 enum class SlipDirection { kSpring, kVelocity };
 
 struct ContactDef {
   TangentialDamping tangential_damping = TangentialDamping::kHertzMindlin;
   SlipDirection slip_direction = SlipDirection::kSpring;
+  DampingCalibration damping_calibration = DampingCalibration::kExact;
   double max_overlap = 0.75;  // instability guard: overlap / smaller radius that stops a run
 };
 

@@ -279,6 +279,7 @@ class TomlReader final : public SchemaVisitor {
 class TomlWriter final : public SchemaVisitor {
  public:
   std::string str() const { return out_.str(); }
+  void set_active(bool active) override { active_ = active; }
   void begin_table(const char* name, const char*) override {
     path_.emplace_back(name);
     header_written_ = false;
@@ -333,11 +334,12 @@ class TomlWriter final : public SchemaVisitor {
            << "]\n";
       header_written_ = true;
     }
-    out_ << key << " = " << value << "\n";
+    out_ << (active_ ? "" : "# (not used by this scene) ") << key << " = " << value << "\n";
   }
   std::ostringstream out_;
   std::vector<std::string> path_;
   bool header_written_ = true;
+  bool active_ = true;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -444,6 +446,11 @@ std::string apply_override(toml::table& root, const std::string& assignment) {
       throw InputError("--set " + assignment + ": '" + parts[i] + "' is not a table");
     t = n->as_table();
   }
+  // Keys that exclude each other: overriding one drops the others the file gave.
+  if (parts.size() == 2 && parts[0] == "tablets" &&
+      (parts[1] == "count" || parts[1] == "fill" || parts[1] == "initial"))
+    for (const char* other : {"count", "fill", "initial"})
+      if (parts[1] != other) t->erase(other);
   toml::table parsed;
   try {
     parsed = toml::parse("v = " + value);

@@ -85,12 +85,16 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
   v.number("diameter_std", s.tablets.diameter_std, Range::non_negative(), "m",
            "Standard deviation of a normal size distribution (truncated at +-2 sigma, and at "
            "0.5x..1.5x the mean); 0 = one size.");
+  const bool from_csv = !s.tablets.initial.empty();
+  v.set_active(!from_csv && s.tablets.count > 0);
   v.integer("count", s.tablets.count, Range::between(0, 5e6),
             "Number of tablets; 0 = derive from fill. Exclusive with fill.");
+  v.set_active(!from_csv && s.tablets.count == 0);
   v.number("fill", s.tablets.fill, {0, 0.6, true, false}, "-",
            "Bulk bed volume / drum volume in (0, 0.6]; N = fill V_drum phi / V_tablet.");
   v.number("packing_fraction", s.tablets.packing_fraction, {0, 0.74, true, false}, "-",
            "Solid fraction phi of the bulk bed used to turn fill into a count.");
+  v.set_active(true);
   v.text("initial", s.tablets.initial,
          "CSV with header id,x,y,z,vx,vy,vz,wx,wy,wz,r replacing the random fill and settling "
          "(relative paths are relative to the scene file).");
@@ -108,6 +112,11 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
   v.choice("slip_direction", as_int(s.contact.slip_direction), {"spring", "velocity"},
            "Direction of the sliding force: along the tangential spring (continuous, "
            "LIGGGHTS) or along the slip velocity (the paper's eq. 11).");
+  v.choice("damping_calibration", as_int(s.contact.damping_calibration),
+           {"exact", "closed-form"},
+           "exact: alpha* solved from the dimensionless Hertz-Tsuji impact so the measured e equals "
+           "the target; closed-form: alpha* = sqrt(5)(-ln e)/sqrt(pi^2 + ln^2 e) as in LIGGGHTS "
+           "(e = 0.3 then comes out as 0.40).");
   v.number("max_overlap", s.contact.max_overlap, {0, 1, true, false}, "-",
            "Instability guard: an overlap above this fraction of the smaller radius stops the "
            "run.");

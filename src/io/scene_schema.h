@@ -27,6 +27,9 @@ struct Range {
 class SchemaVisitor {
  public:
   virtual ~SchemaVisitor() = default;
+  // Keys visited while inactive do not apply to this scene (e.g. fill when count is given); the
+  // writer comments them out so the resolved scene reads back without conflicts.
+  virtual void set_active(bool) {}
   // Tables: fields between begin_table/end_table live in that table.
   virtual void begin_table(const char* name, const char* doc) = 0;
   virtual void end_table() = 0;

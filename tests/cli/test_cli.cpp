@@ -1,0 +1,116 @@
+// The drumsim command end to end: exit codes, messages, files written (or not).
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "io/scene_io.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+Result drumsim(const std::string& args) {
+  const std::string cmd = std::string(DRUMSIM_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("drumsim_cli_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+TEST(Cli, UnknownKeyExitsTwoNamingFileLineKeyAndWritesNothing) {
+  const fs::path d = scratch("unknown");
+  write(d / "s.toml", "[drum]\nrpm = 50.0\nrmp = 3\n");
+  const Result r = drumsim("run " + (d / "s.toml").string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("s.toml:3: key 'drum.rmp': unknown key"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+TEST(Cli, MissingSceneExitsTwo) {
+  const Result r = drumsim("run /nonexistent/scene.toml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("/nonexistent/scene.toml: scene file not found"), std::string::npos);
+}
+
+TEST(Cli, BadInitialCsvExitsTwoAndWritesNothing) {
+  const fs::path d = scratch("csv");
+  write(d / "t.csv", "id,x,y,z,vx,vy,vz,wx,wy,wz,r\n0,0,0,0,0,0,0,0,0,0,-0.002\n");
+  write(d / "s.toml", "[tablets]\ninitial = \"t.csv\"\n");
+  const Result r = drumsim("run " + (d / "s.toml").string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("t.csv:2: column 'r': radius must be > 0"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+TEST(Cli, TooLargeTimeStepIsRefused) {
+  const fs::path d = scratch("dt");
+  const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
+                           "/scenes/yamane1995.toml --set simulation.dt=1e-3 --out " +
+                           (d / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("cannot resolve a contact"), std::string::npos) << r.output;
+}
+
+TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
+  const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
+                           "/scenes/yamane1995.toml --set drum.diameter=3.0 --set drum.length=3.0 "
+                           "--out /tmp/drumsim_cli_huge");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("MiB"), std::string::npos) << r.output;
+}
+
+TEST(Cli, BadOptionExitsTwo) {
+  EXPECT_EQ(drumsim("run").code, 2);
+  EXPECT_EQ(drumsim("run x.toml --threads 0").code, 2);
+  EXPECT_EQ(drumsim("frobnicate").code, 2);
+}
+
+TEST(Cli, ShortRunWritesEveryOutput) {
+  const fs::path d = scratch("ok");
+  const Result r =
+      drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
+              "/scenes/yamane1995.toml --quiet --set tablets.count=60 --set simulation.settle=0.1 "
+              "--set simulation.duration=0.1 --out " + (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"summary.json", "scene.resolved.toml", "trajectory.csv", "initial.csv"})
+    EXPECT_TRUE(fs::exists(d / "out" / f)) << f;
+  std::ifstream in(d / "out" / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  for (const char* k : {"backend", "n_tablets", "dt_s", "steps", "simulated_s", "wall_s",
+                        "particle_steps_per_s", "settled_fill_fraction", "max_overlap_ratio"})
+    EXPECT_TRUE(s.contains(k)) << k;
+  EXPECT_EQ(s["n_tablets"], 60);
+  EXPECT_GT(s["steps"].get<int>(), 100);
+  // The resolved scene is itself a valid scene that resolves to the same text.
+  const drumsim::Scene resolved = drumsim::load_scene((d / "out" / "scene.resolved.toml").string());
+  EXPECT_EQ(resolved.tablets.count, 60);
+  // No temporaries left behind.
+  for (const auto& e : fs::directory_iterator(d / "out"))
+    EXPECT_EQ(e.path().extension(), e.path().extension() == ".tmp" ? ".none" : e.path().extension());
+}
+
+}  // namespace

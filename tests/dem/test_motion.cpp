@@ -1,0 +1,165 @@
+// Analytic checks of motion: free fall, sliding to rolling, energy, co-rotation with the drum.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "dem_fixture.h"
+
+namespace drumsim::test {
+namespace {
+
+constexpr double kR = 0.002;
+
+// Free fall: x(t) = x0 + v0 t + g t^2 / 2 (velocity Verlet is exact for constant force).
+// Tolerance: round-off only, 1e-10 m and 1e-10 m/s after 1 s (1e4-3e4 steps), at two dt.
+TEST(Motion, FreeFallIsExact) {
+  for (double dt : {1e-4, 3e-5}) {
+    Scene s = bare_scene(0.9, 0.3);
+    s.world.gravity = {0, -9.81, 0};
+    Sim sim(s, tablets({{0, 0, 0}}, {{0.1, 0.2, 0}}, kR), dt);
+    const int n = static_cast<int>(std::lround(1.0 / dt));
+    sim.step(n);
+    const double t = n * dt;
+    EXPECT_NEAR(sim.x(0).x, 0.1 * t, 1e-10);
+    EXPECT_NEAR(sim.x(0).y, 0.2 * t - 0.5 * 9.81 * t * t, 1e-10);
+    EXPECT_NEAR(sim.v(0).y, 0.2 - 9.81 * t, 1e-10);
+  }
+}
+
+// A sphere launched sliding (no spin) on a plane with friction mu: kinetic friction decelerates
+// it at mu g and spins it up at (5/2) mu g / R until v = R w. Rolling starts at
+// t* = 2 v0 / (7 mu g) with speed 5 v0 / 7, after s* = 12 v0^2 / (49 mu g).
+// Tolerances: speed 0.5 %, t* and s* 2 % (the tangential spring rounds off the transition),
+// at two dt.
+TEST(Motion, SlidingTurnsToRollingAtFiveSevenths) {
+  const double mu = 0.3, g = 9.81, v0 = 0.2;
+  for (double dt : {5e-5, 2.5e-5}) {
+    Scene s = bare_scene(0.9, mu);
+    s.world.gravity = {0, -g, 0};
+    s.planes.push_back({{0, 0, 0}, {0, 1, 0}});
+    // Start at the static Hertz overlap m g = 4/3 E* sqrt(R) delta^{3/2}, so it does not bounce.
+    const double m = mass_of(s, kR);
+    const PairLaw law = make_pair_law(s.tablet_material, s.wall_material, 0.9, mu);
+    const double delta0 = std::pow(m * g / (4.0 / 3.0 * law.e_star * std::sqrt(kR)), 2.0 / 3.0);
+    Sim sim(s, tablets({{0, kR - delta0, 0}}, {{v0, 0, 0}}, kR), dt);
+    const double t_star = 2 * v0 / (7 * mu * g);
+    const double s_star = 12 * v0 * v0 / (49 * mu * g);
+    double t_roll = -1, x_roll = 0;
+    while (sim.state.time < 3 * t_star) {
+      sim.step();
+      const double slip = sim.v(0).x + sim.w(0).z * kR;  // contact point speed (w_z < 0 rolls)
+      if (t_roll < 0 && slip < 1e-3 * v0) {
+        t_roll = sim.state.time;
+        x_roll = sim.x(0).x;
+      }
+    }
+    EXPECT_NEAR(sim.v(0).x, 5.0 / 7.0 * v0, 0.005 * 5.0 / 7.0 * v0) << "dt=" << dt;
+    EXPECT_NEAR(t_roll, t_star, 0.02 * t_star) << "dt=" << dt;
+    EXPECT_NEAR(x_roll, s_star, 0.02 * s_star) << "dt=" << dt;
+  }
+}
+
+// e = 1, mu = 0: kinetic + Hertz elastic energy (2/5 k_n delta^{5/2} per contact) of spheres in a
+// closed box is conserved. Tolerance: relative drift < 1e-3 over 1e4 steps, at two dt.
+double box_energy(const Sim& sim, double half) {
+  const Model& m = sim.model;
+  double e = 0;
+  const PairLaw& tt = m.tablet_tablet;
+  const PairLaw& tw = m.tablet_wall;
+  for (int i = 0; i < m.n; ++i) {
+    e += 0.5 * m.mass[i] * dot(sim.v(i), sim.v(i));
+    const Vec3 x = sim.x(i);
+    for (double c : {x.x, x.y, x.z})
+      for (double d : {c + half - kR, half - c - kR})  // gap to both walls of this axis
+        if (d < 0) e += 0.4 * 4.0 / 3.0 * tw.e_star * std::sqrt(kR) * std::pow(-d, 2.5);
+    for (int j = i + 1; j < m.n; ++j) {
+      const double delta = 2 * kR - norm(sim.x(j) - x);
+      if (delta > 0) e += 0.4 * 4.0 / 3.0 * tt.e_star * std::sqrt(0.5 * kR) * std::pow(delta, 2.5);
+    }
+  }
+  return e;
+}
+
+TEST(Motion, EnergyIsConservedWithoutDampingOrFriction) {
+  const double half = 0.012;
+  for (double dt : {2e-5, 1e-5}) {
+    Scene s = bare_scene(1.0, 0.0);
+    for (int a = 0; a < 3; ++a)
+      for (double sign : {-1.0, 1.0}) {
+        Vec3 n;
+        (a == 0 ? n.x : a == 1 ? n.y : n.z) = -sign;  // normal points inward
+        s.planes.push_back({n * -half, n});
+      }
+    // 27 tablets on a lattice with pseudo-random velocities (~0.3 m/s).
+    std::vector<Vec3> pos, vel;
+    unsigned seed = 12345;
+    auto rnd = [&seed] { seed = seed * 1103515245u + 12345u; return ((seed >> 8) % 2001) / 1000.0 - 1; };
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) {
+          pos.push_back({(i - 1) * 0.007, (j - 1) * 0.007, (k - 1) * 0.007});
+          vel.push_back(Vec3{rnd(), rnd(), rnd()} * 0.3);
+        }
+    Sim sim(s, tablets(pos, vel, kR), dt);
+    const double e0 = box_energy(sim, half);
+    sim.step(10000);
+    EXPECT_NEAR(box_energy(sim, half), e0, 1e-3 * e0) << "dt=" << dt;
+  }
+}
+
+// A tablet co-rotating with the drum (no gravity) keeps turning with it: over one revolution
+// its angle about the axis advances with the drum to 1 % and it stays on the wall.
+TEST(Motion, TabletCoRotatesWithTheDrum) {
+  for (double dt : {1e-4, 5e-5}) {
+    Scene s = bare_scene(0.9, 0.3);
+    s.drum.enabled = true;
+    s.drum.rpm = 50;
+    const double omega = 50 * 2 * std::numbers::pi / 60;
+    const double rho = 0.03 - kR;
+    TabletSet t = tablets({{rho, 0, 0}}, {{0, omega * rho, 0}}, kR);
+    t.omega[2] = omega;
+    Sim sim(s, t, dt);
+    const double period = 2 * std::numbers::pi / omega;
+    double angle = 0, prev = 0;
+    const int n = static_cast<int>(std::lround(period / dt));
+    for (int k = 0; k < n; ++k) {
+      sim.step();
+      const double a = std::atan2(sim.x(0).y, sim.x(0).x);
+      double d = a - prev;
+      if (d < -std::numbers::pi) d += 2 * std::numbers::pi;
+      angle += d;
+      prev = a;
+    }
+    EXPECT_NEAR(angle, omega * n * dt, 0.01 * 2 * std::numbers::pi) << "dt=" << dt;
+    EXPECT_NEAR(std::hypot(sim.x(0).x, sim.x(0).y), rho, 0.05 * kR);
+    EXPECT_NEAR(sim.w(0).z, omega, 0.01 * omega);
+  }
+}
+
+// Oblique impact on a wall with mu large enough to stick (Chung & Ooi 2011, test 6 style):
+// the tangential impulse cannot exceed mu times the normal impulse, and with sliding
+// throughout (small incidence angle to the wall normal tan > 7/2 mu (1+e)... ) the exit
+// tangential speed is v_t - mu (1 + e) v_n. Tolerance 1 %.
+TEST(Motion, ObliqueSlidingImpactObeysCoulomb) {
+  const double mu = 0.1, e = 0.9;
+  const double vn = 0.2, vt = 1.0;  // tan(theta) = 5 >> 7/2 mu (1 + e) = 0.67: gross sliding
+  for (double spc : {40.0, 80.0}) {
+    Scene s = bare_scene(e, mu);
+    s.planes.push_back({{0, 0, 0}, {0, 1, 0}});
+    const double m = mass_of(s, kR);
+    const PairLaw law = make_pair_law(s.tablet_material, s.wall_material, e, mu);
+    const double dt = hertz_contact_time(m, kR, law.e_star, vn) / spc;
+    Sim sim(s, tablets({{0, kR + vn * dt, 0}}, {{vt, -vn, 0}}, kR), dt);
+    for (int k = 0; k < 100000 && !(sim.x(0).y > kR && sim.v(0).y > 0); ++k) sim.step();
+    EXPECT_NEAR(sim.v(0).y, e * vn, 0.005 * e * vn);
+    const double vt_out = vt - mu * (1 + e) * vn;
+    EXPECT_NEAR(sim.v(0).x, vt_out, 0.01 * vt_out) << "steps/contact=" << spc;
+    // Spin from the friction impulse: w = -(5/2) mu (1 + e) vn / R.
+    const double w_out = -2.5 * mu * (1 + e) * vn / kR;
+    EXPECT_NEAR(sim.w(0).z, w_out, 0.01 * std::abs(w_out));
+  }
+}
+
+}  // namespace
+}  // namespace drumsim::test

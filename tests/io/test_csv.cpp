@@ -1,0 +1,123 @@
+// Initial-state and trajectory CSV: round trip and bad input.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+#include "io/tablet_csv.h"
+
+namespace drumsim {
+namespace {
+
+std::string temp_file(const std::string& name, const std::string& text) {
+  const auto p = std::filesystem::temp_directory_path() / ("drumsim_test_" + name);
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    read_initial_csv(temp_file("bad.csv", text));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(InitialCsv, ReadsEveryColumn) {
+  const TabletSet t = read_initial_csv(temp_file(
+      "ok.csv", "id,x,y,z,vx,vy,vz,wx,wy,wz,r\n7,0.1,0.2,0.3,1,2,3,4,5,6,0.002\n"));
+  ASSERT_EQ(t.size(), 1);
+  EXPECT_EQ(t.id[0], 7);
+  EXPECT_DOUBLE_EQ(t.pos[2], 0.3);
+  EXPECT_DOUBLE_EQ(t.vel[1], 2);
+  EXPECT_DOUBLE_EQ(t.omega[2], 6);
+  EXPECT_DOUBLE_EQ(t.radius[0], 0.002);
+}
+
+TEST(InitialCsv, BadInputNamesLineAndColumn) {
+  const std::string h = "id,x,y,z,vx,vy,vz,wx,wy,wz,r\n";
+  EXPECT_NE(error_of("").find("empty file"), std::string::npos);
+  EXPECT_NE(error_of("id,x,y\n").find("expected header"), std::string::npos);
+  EXPECT_NE(error_of(h).find("no tablets"), std::string::npos);
+  EXPECT_NE(error_of(h + "0,nan,0,0,0,0,0,0,0,0,0.002\n").find(":2: column 'x'"),
+            std::string::npos);
+  EXPECT_NE(error_of(h + "0,0,0,0,inf,0,0,0,0,0,0.002\n").find("column 'vx'"), std::string::npos);
+  EXPECT_NE(error_of(h + "0,0,0,0,0,0,0,0,0,0,-0.002\n").find("radius must be > 0"),
+            std::string::npos);
+  EXPECT_NE(error_of(h + "0,0,0,0,0,0,0,0,0,0,0.002\n0,1,0,0,0,0,0,0,0,0,0.002\n")
+                .find(":3: duplicate id 0"),
+            std::string::npos);
+  EXPECT_NE(error_of(h + "0,0,0,0,0,0\n").find("expected 11 columns"), std::string::npos);
+  EXPECT_NE(error_of(h + "0,x,0,0,0,0,0,0,0,0,0.002\n").find("not a number"), std::string::npos);
+  EXPECT_THROW(read_initial_csv("/nonexistent/x.csv"), InputError);
+}
+
+TEST(Trajectory, WriteThenReadGivesTheSameFrames) {
+  const std::string path = (std::filesystem::temp_directory_path() / "drumsim_traj.csv").string();
+  std::vector<int> id{0, 1};
+  std::vector<double> pos{0.1, 0.2, 0.3, -0.1, -0.2, -0.3}, vel(6, 0.5), om(6, -1), r{0.002, 0.0015};
+  {
+    AtomicFile f(path);
+    f.write(std::string(kTrajectoryHeader) + "\n");
+    for (double t : {0.0, 0.05}) {
+      FrameView v{t, 0, 2, id.data(), pos.data(), vel.data(), om.data(), r.data()};
+      write_trajectory_frame(f, v, 17);
+    }
+    f.commit();
+  }
+  int frames = 0;
+  read_trajectory_csv(path, [&](const Frame& fr) {
+    EXPECT_EQ(fr.id, id);
+    EXPECT_EQ(fr.pos, pos);
+    EXPECT_EQ(fr.radius, r);
+    ++frames;
+  });
+  EXPECT_EQ(frames, 2);
+}
+
+// Disk full: a 64 kB tmpfs (needs root; skipped otherwise). The write fails with ENOSPC, the
+// error names the file, and neither the file nor its temporary is left behind.
+TEST(AtomicFile, DiskFullThrowsAndLeavesNothing) {
+  const auto dir = std::filesystem::temp_directory_path() / "drumsim_full_fs";
+  std::filesystem::create_directories(dir);
+  const std::string mount = "mount -t tmpfs -o size=64k tmpfs " + dir.string() + " 2>/dev/null";
+  if (std::system(mount.c_str()) != 0) GTEST_SKIP() << "cannot mount a small tmpfs (not root?)";
+  const std::string path = (dir / "trajectory.csv").string();
+  std::string message;
+  try {
+    AtomicFile f(path);
+    for (int k = 0; k < 64; ++k) f.write(std::string(4096, 'x'));
+    f.commit();
+  } catch (const RunError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  EXPECT_EQ(std::system(("umount " + dir.string()).c_str()), 0);
+}
+
+TEST(AtomicFile, UnwritableDirectoryThrowsNamingTheFile) {
+  try {
+    write_file_atomic("/nonexistent-dir/summary.json", "{}");
+    FAIL() << "no error";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-dir/summary.json"), std::string::npos);
+  }
+}
+
+TEST(AtomicFile, UncommittedFileIsRemoved) {
+  const std::string path = (std::filesystem::temp_directory_path() / "drumsim_uncommitted").string();
+  {
+    AtomicFile f(path);
+    f.write("partial");
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+}
+
+}  // namespace
+}  // namespace drumsim

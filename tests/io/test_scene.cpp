@@ -1,0 +1,147 @@
+// Scene parsing: defaults, round trip, overrides, and every kind of bad input.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "core/error.h"
+#include "io/scene_io.h"
+
+namespace drumsim {
+namespace {
+
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    parse_scene(text, "bad.toml", sets);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Scene, EmptyFileGivesThePaperDefaults) {
+  const Scene s = parse_scene("", "x.toml");
+  EXPECT_EQ(s.name, "x");
+  EXPECT_DOUBLE_EQ(s.drum.diameter, 0.060);
+  EXPECT_DOUBLE_EQ(s.drum.rpm, 50.0);
+  EXPECT_DOUBLE_EQ(s.tablet_material.youngs_modulus, 1e5);
+  EXPECT_DOUBLE_EQ(s.tablets.fill, 0.30);
+  EXPECT_DOUBLE_EQ(s.simulation.dt, 0.0);  // auto
+  EXPECT_DOUBLE_EQ(s.spray.diameter, 0.016);
+}
+
+TEST(Scene, ResolvedSceneRoundTripsExactly) {
+  const Scene a = parse_scene(R"(
+[simulation]
+dt = 1.25e-4
+seed = 42
+[drum]
+rpm = 75.5
+end_walls = "stationary"
+[tablets]
+count = 300
+diameter = 0.003
+[[planes]]
+point = [0.0, -0.01, 0.0]
+normal = [0.0, 2.0, 0.0]
+[spray]
+center = [0.001, 0.002, 0.0]
+direction = "vertical"
+[analysis]
+alpha_trace_ids = [4, 5]
+)", "a.toml");
+  const std::string text = scene_to_toml(a);
+  const Scene b = parse_scene(text, "a.toml");
+  EXPECT_EQ(text, scene_to_toml(b));
+  EXPECT_DOUBLE_EQ(b.simulation.dt, 1.25e-4);
+  EXPECT_EQ(b.simulation.seed, 42u);
+  EXPECT_EQ(b.drum.end_walls, EndWalls::kStationary);
+  EXPECT_EQ(b.tablets.count, 300);
+  ASSERT_EQ(b.planes.size(), 1u);
+  EXPECT_DOUBLE_EQ(b.planes[0].normal.y, 1.0);  // normalised
+  EXPECT_EQ(b.spray.center_mode, SprayCenter::kPoint);
+  EXPECT_DOUBLE_EQ(b.spray.center.y, 0.002);
+  EXPECT_EQ(b.spray.direction_mode, SprayDirection::kVertical);
+  EXPECT_EQ(b.analysis.alpha_trace_ids, (std::vector<int>{4, 5}));
+}
+
+TEST(Scene, SetOverridesKeysOfAnyType) {
+  const Scene s = parse_scene("[drum]\nrpm = 50.0\n", "o.toml",
+                              {"drum.rpm=100", "drum.end_walls=stationary", "simulation.dt=auto",
+                               "world.gravity=[0, -1, 0]", "spray.direction=[0,-1,0]"});
+  EXPECT_DOUBLE_EQ(s.drum.rpm, 100.0);
+  EXPECT_EQ(s.drum.end_walls, EndWalls::kStationary);
+  EXPECT_DOUBLE_EQ(s.world.gravity.y, -1.0);
+  EXPECT_EQ(s.spray.direction_mode, SprayDirection::kVector);
+}
+
+TEST(Scene, UnknownKeyNamesFileLineKeyAndSuggestion) {
+  const std::string e = error_of("[drum]\ndiameter = 0.06\ndiamter = 0.06\n");
+  EXPECT_NE(e.find("bad.toml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("'drum.diamter'"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'drum.diameter'"), std::string::npos) << e;
+}
+
+TEST(Scene, UnknownTableIsAnError) {
+  const std::string e = error_of("[drumm]\nrpm = 3.0\n");
+  EXPECT_NE(e.find("bad.toml:1"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+
+TEST(Scene, OutOfRangeValuesAreErrors) {
+  EXPECT_NE(error_of("[tablets]\ndiameter = -0.004\n").find("bad.toml:2: key 'tablets.diameter'"),
+            std::string::npos);
+  EXPECT_NE(error_of("[material.tablet]\nrestitution = 1.5\n").find("material.tablet.restitution"),
+            std::string::npos);
+  EXPECT_NE(error_of("[material.wall]\nrestitution = 0.0\n").find("out of range (0, 1]"),
+            std::string::npos);
+  EXPECT_NE(error_of("[tablets]\nfill = 0.7\n").find("tablets.fill"), std::string::npos);
+  EXPECT_NE(error_of("[material.tablet]\npoisson_ratio = 0.5\n").find("poisson_ratio"),
+            std::string::npos);
+  EXPECT_NE(error_of("[simulation]\ndt = -1e-4\n").find("simulation.dt"), std::string::npos);
+  EXPECT_NE(error_of("[simulation]\nseed = -3\n").find("must be >= 0"), std::string::npos);
+}
+
+TEST(Scene, WrongTypesAreErrors) {
+  EXPECT_NE(error_of("[drum]\nrpm = \"fast\"\n").find("expected a number, got a string"),
+            std::string::npos);
+  EXPECT_NE(error_of("[drum]\nenabled = 1\n").find("expected true or false"), std::string::npos);
+  EXPECT_NE(error_of("[tablets]\ncount = 10.5\n").find("expected an integer"), std::string::npos);
+  EXPECT_NE(error_of("[world]\ngravity = [0, -9.81]\n").find("3 numbers"), std::string::npos);
+  EXPECT_NE(error_of("[drum]\nend_walls = \"open\"\n").find("is not one of"), std::string::npos);
+  EXPECT_NE(error_of("[simulation]\ndt = \"fast\"\n").find("\"auto\""), std::string::npos);
+  EXPECT_NE(error_of("drum = 3\n").find("must be a table"), std::string::npos);
+}
+
+TEST(Scene, SyntaxErrorNamesLineAndColumn) {
+  const std::string e = error_of("[drum]\nrpm = = 3\n");
+  EXPECT_NE(e.find("bad.toml:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("syntax error"), std::string::npos) << e;
+}
+
+TEST(Scene, CrossKeyRulesAreChecked) {
+  EXPECT_NE(error_of("[tablets]\ncount = 10\nfill = 0.2\n").find("exclusive"), std::string::npos);
+  EXPECT_NE(error_of("[drum]\nenabled = false\n").find("without a drum"), std::string::npos);
+  EXPECT_NE(error_of("[[planes]]\npoint = [0,0,0]\nnormal = [0,0,0]\n").find("planes[0].normal"),
+            std::string::npos);
+}
+
+TEST(Scene, BadOverrideNamesTheCommandLine) {
+  const std::string e = error_of("", {"drum.rpm=fast"});
+  EXPECT_NE(e.find("command line (--set drum.rpm)"), std::string::npos) << e;
+  EXPECT_NE(error_of("", {"drum.nope=1"}).find("unknown key"), std::string::npos);
+  EXPECT_NE(error_of("", {"norpm"}).find("key.path=value"), std::string::npos);
+}
+
+TEST(Scene, MissingFileIsAnInputError) {
+  EXPECT_THROW(load_scene("/nonexistent/scene.toml"), InputError);
+}
+
+TEST(Scene, SchemaDocumentsEveryTable) {
+  const std::string md = scene_schema_markdown();
+  for (const char* t : {"[simulation]", "[drum]", "[material.tablet]", "[material.wall]",
+                        "[tablets]", "[[planes]]", "[spray]", "[output]", "[backend.bullet]"})
+    EXPECT_NE(md.find(t), std::string::npos) << t;
+}
+
+}  // namespace
+}  // namespace drumsim
