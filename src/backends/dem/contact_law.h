@@ -19,18 +19,41 @@ struct ContactForce {
   Vec3 tangent;   // tangential part of force on i [N] (for torques)
 };
 
+// The constant part of each coefficient for one pair of bodies; the overlap supplies the rest:
+//   k_n d^{3/2} = kn * d * sqrt(d),        eta_n = eta_n0 * d^{1/4}
+//   k_t = kt0 * sqrt(d),                   eta_t = eta_t0 * d^{1/4}
+struct ContactCoefficients {
+  double kn = 0;      // 4/3 E* sqrt(R*)
+  double eta_n0 = 0;  // alpha* sqrt(m* kn)
+  double kt0 = 0;     // 8 G* sqrt(R*)
+  double eta_t0 = 0;  // Hertz-Mindlin: 2 sqrt(5/6) beta sqrt(m* kt0); Tsuji: eta_n0
+  double mu = 0;
+};
+
+inline ContactCoefficients contact_coefficients(const PairLaw& law, TangentialDamping damping,
+                                                double r_star, double m_star) {
+  ContactCoefficients c;
+  const double sqrt_r = std::sqrt(r_star);
+  c.kn = 4.0 / 3.0 * law.e_star * sqrt_r;
+  c.eta_n0 = law.alpha_star * std::sqrt(m_star * c.kn);
+  c.kt0 = 8.0 * law.g_star * sqrt_r;
+  c.eta_t0 = damping == TangentialDamping::kTsuji
+                 ? c.eta_n0
+                 : 2.0 * std::sqrt(5.0 / 6.0) * law.beta_abs * std::sqrt(m_star * c.kt0);
+  c.mu = law.mu;
+  return c;
+}
+
 // n: unit normal from i towards j (or the wall); delta > 0: overlap; vr: velocity of i's contact
 // point relative to j's; hist: tangential spring (3), updated in place.
-inline ContactForce hertz_mindlin(const PairLaw& law, TangentialDamping damping,
-                                  SlipDirection slip, double delta, const Vec3& n, const Vec3& vr,
-                                  double r_star, double m_star, double dt, double* hist) {
+inline ContactForce hertz_mindlin(const ContactCoefficients& k, SlipDirection slip, double delta,
+                                  const Vec3& n, const Vec3& vr, double dt, double* hist) {
   const double vn = dot(vr, n);  // > 0 while approaching
-  const double sqrt_rd = std::sqrt(r_star * delta);
+  const double sqrt_d = std::sqrt(delta);
+  const double quart_d = std::sqrt(sqrt_d);
 
-  // Normal: Hertz spring + Tsuji dashpot, paper eq. 6. sqrt(k_n) d^{1/4} = sqrt(4/3 E* sqrt(R* d)).
-  const double kn_eff = 4.0 / 3.0 * law.e_star * sqrt_rd;  // k_n d^{1/2}
-  const double eta_n = law.alpha_star * std::sqrt(m_star * kn_eff);
-  double fn = kn_eff * delta + eta_n * vn;
+  // Normal: Hertz spring + Tsuji dashpot, paper eq. 6.
+  double fn = k.kn * delta * sqrt_d + k.eta_n0 * quart_d * vn;
   if (fn < 0) fn = 0;  // no attraction while separating fast
 
   // Tangential spring: project the stored displacement onto the current tangent plane, then
@@ -40,14 +63,12 @@ inline ContactForce hertz_mindlin(const PairLaw& law, TangentialDamping damping,
   s -= n * dot(s, n);
   s += vs * dt;
 
-  const double kt = 8.0 * law.g_star * sqrt_rd;
-  const double eta_t = damping == TangentialDamping::kTsuji
-                           ? eta_n
-                           : 2.0 * std::sqrt(5.0 / 6.0) * law.beta_abs * std::sqrt(m_star * kt);
+  const double kt = k.kt0 * sqrt_d;
+  const double eta_t = k.eta_t0 * quart_d;
   Vec3 ft = -(s * kt) - vs * eta_t;
 
   // Coulomb limit, paper eq. 9-11: slide along the spring (continuous) or the slip velocity.
-  const double ft_max = law.mu * fn;
+  const double ft_max = k.mu * fn;
   const double ft_mag2 = dot(ft, ft);
   if (ft_mag2 > ft_max * ft_max) {
     Vec3 dir = slip == SlipDirection::kVelocity ? vs : s;
@@ -58,7 +79,7 @@ inline ContactForce hertz_mindlin(const PairLaw& law, TangentialDamping damping,
     }
     const Vec3 t = dir / dir_mag;
     ft = t * -ft_max;
-    s = kt > 0 ? t * (ft_max / kt) : Vec3{};
+    s = t * (ft_max / kt);
   }
   s.store(hist);
   return {n * -fn + ft, ft};

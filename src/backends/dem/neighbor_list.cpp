@@ -112,6 +112,18 @@ void NeighborList::build(int n, const double* pos, const double* radius, double 
       }
     }
   }
+  // Owner of each pair, and the transposed list (counting sort by partner; i stays ascending).
+  const int pairs = static_cast<int>(partner_.size());
+  first_.resize(pairs);
+  for (int i = 0; i < n; ++i)
+    for (int k = start_[i]; k < start_[i + 1]; ++k) first_[k] = i;
+  rev_start_.assign(n + 1, 0);
+  for (int k = 0; k < pairs; ++k) ++rev_start_[partner_[k] + 1];
+  for (int j = 0; j < n; ++j) rev_start_[j + 1] += rev_start_[j];
+  rev_pair_.resize(pairs);
+  cell_cursor_.assign(rev_start_.begin(), rev_start_.end() - 1);
+  for (int k = 0; k < pairs; ++k) rev_pair_[cell_cursor_[partner_[k]]++] = k;
+
   pos_at_build_.assign(pos, pos + 3 * n);
 }
 

@@ -26,6 +26,11 @@ class NeighborList {
   double* history(int k) { return &history_[3 * k]; }
   const double* history(int k) const { return &history_[3 * k]; }
   int pair_count() const { return start_.empty() ? 0 : start_.back(); }
+  // Transposed list: the pairs in which tablet j is the second member, in increasing i.
+  int reverse_begin(int j) const { return rev_start_[j]; }
+  int reverse_end(int j) const { return rev_start_[j + 1]; }
+  int reverse_pair(int r) const { return rev_pair_[r]; }
+  int first_of(int k) const { return first_[k]; }
   std::int64_t builds() const { return builds_; }
   double skin() const { return skin_; }
 
@@ -35,6 +40,9 @@ class NeighborList {
   std::vector<int> start_;        // CSR offsets (n + 1)
   std::vector<int> partner_;      // j of each pair (pairs)
   std::vector<double> history_;   // tangential spring per pair (pairs x 3)
+  std::vector<int> first_;        // i of each pair (pairs)
+  std::vector<int> rev_start_;    // CSR offsets of the transposed list (n + 1)
+  std::vector<int> rev_pair_;     // pair indices k with partner_[k] == j, grouped by j
   std::vector<double> pos_at_build_;  // (n x 3)
 
   // Scratch reused across builds.
