@@ -1,1 +1,3 @@
-
+add_executable(drumsim_bench bench_dem.cpp)
+target_link_libraries(drumsim_bench PRIVATE drumsim_sim)
+target_compile_definitions(drumsim_bench PRIVATE DRUMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
