@@ -4,7 +4,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libbullet-dev libeigen3-dev libosmesa6-dev
       libpng-dev libgtest-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
-      libbenchmark-dev python3-matplotlib)
+      python3-matplotlib)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
