@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/blob.h"
 #include "core/model.h"
 
 namespace drumsim {
@@ -26,6 +27,11 @@ class Backend {
   virtual void step(const Model& model, State& state, int n_steps) = 0;
   // Largest overlap / min(R_i, R_j) seen since init (0 for backends that cannot tell).
   virtual double max_overlap_ratio() const = 0;
+  // Checkpoints: the backend's private state (contact history, neighbour list, forces), so that
+  // init + load continues bit-identically. Backends that cannot return false.
+  virtual bool can_checkpoint() const { return false; }
+  virtual void save(BlobWriter&) const {}
+  virtual void load(const Model&, BlobReader&) {}
 };
 
 // "dem", "bullet" (when built). Throws InputError for an unknown or unavailable name.

@@ -5,6 +5,7 @@
 
 #include "cli/commands.h"
 #include "cli/job.h"
+#include "core/error.h"
 #include "io/scene_io.h"
 
 namespace drumsim {
@@ -15,14 +16,17 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 Command add_run_command(CLI::App& app) {
   struct Args {
-    std::string scene, backend = "dem", out;
+    std::string scene, backend = "dem", out, resume;
     int threads = 1;
     std::vector<std::string> sets;
     bool quiet = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand("run", "Run a scene: settle, rotate, analyse, write outputs");
-  sub->add_option("scene", a->scene, "Scene file (TOML)")->required();
+  auto* scene_opt = sub->add_option("scene", a->scene, "Scene file (TOML)");
+  sub->add_option("--resume", a->resume,
+                  "Continue the interrupted run in this directory from its checkpoint")
+      ->excludes(scene_opt);
   sub->add_option("--backend", a->backend, "Solver backend: dem | bullet")->capture_default_str();
   sub->add_option("--out", a->out, "Output directory (default runs/<scene-name>)");
   sub->add_option("--threads", a->threads, "Threads for the DEM kernel")
@@ -31,21 +35,42 @@ Command add_run_command(CLI::App& app) {
   sub->add_option("--set", a->sets, "Override a scene key: key.path=value (repeatable)");
   sub->add_flag("--quiet,-q", a->quiet, "No progress or informational output");
   return {sub, [a]() {
-            const Scene scene = load_scene(a->scene, a->sets);
+            if (a->scene.empty() && a->resume.empty())
+              throw InputError("run: give a SCENE file or --resume DIR");
+            if (!a->resume.empty() && !a->sets.empty())
+              throw InputError("run --resume: --set cannot change a run that is being resumed");
             JobOptions o;
-            o.backend = a->backend;
             o.threads = a->threads;
             o.quiet = a->quiet;
-            o.out_dir = a->out.empty() ? "runs/" + scene.name : a->out;
             o.stop = &g_stop;
+            Scene scene;
+            Prepared p;
+            std::vector<std::uint8_t> payload;
+            if (!a->resume.empty()) {
+              payload = load_resume(a->resume, scene, p, o.backend);
+              o.out_dir = a->resume;
+            } else {
+              scene = load_scene(a->scene, a->sets);
+              o.backend = a->backend;
+              o.out_dir = a->out.empty() ? "runs/" + scene.name : a->out;
+            }
             std::signal(SIGINT, on_signal);
             std::signal(SIGTERM, on_signal);
-            const Prepared p = prepare_with_progress(scene, true, a->quiet);
-            const nlohmann::json s = run_job(scene, p, o);
+            if (a->resume.empty()) p = prepare_with_progress(scene, true, a->quiet);
+            const nlohmann::json s = run_job(scene, p, o, a->resume.empty() ? nullptr : &payload);
+            if (s.value("interrupted", false)) {
+              std::fprintf(stderr, "\ndrumsim: interrupted at t = %.4f s; %s\n",
+                           s["time_s"].get<double>(),
+                           s["checkpoint"].get<bool>()
+                               ? ("checkpoint written; continue with: drumsim run --resume " +
+                                  o.out_dir).c_str()
+                               : "this backend cannot checkpoint; nothing was kept");
+              return 130;
+            }
             if (!a->quiet)
               std::fprintf(stderr, "drumsim: wrote %s/summary.json (%.3g M particle-steps/s)\n",
                            o.out_dir.c_str(), s["particle_steps_per_s"].get<double>() * 1e-6);
-            return s["interrupted"].get<bool>() ? 130 : 0;
+            return 0;
           }};
 }
 

@@ -12,7 +12,9 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/scene_io.h"
+#include "io/checkpoint.h"
 #include "io/tablet_csv.h"
+#include "core/timestep.h"
 #include "sim/runner.h"
 
 namespace drumsim {
@@ -51,7 +53,77 @@ Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet) {
   return p;
 }
 
-nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOptions& o) {
+namespace {
+
+std::uint64_t fingerprint_of(const Scene& scene) {
+  Scene anonymous = scene;
+  anonymous.name.clear();
+  return scene_fingerprint(scene_to_toml(anonymous));
+}
+
+// Writes DIR/checkpoint.bin at output.checkpoint_interval (and on demand when interrupted).
+class CheckpointObserver final : public RunObserver {
+ public:
+  CheckpointObserver(std::string path, double interval, std::uint64_t scene_hash,
+                     const Backend& backend, std::vector<RunObserver*> others)
+      : path_(std::move(path)), interval_(interval), hash_(scene_hash), backend_(backend),
+        others_(std::move(others)) {}
+  const char* name() const override { return "checkpoint"; }
+  double interval() const override { return interval_; }
+  void on_sample(const Model& m, const State& s) override {
+    if (s.step > 0) write(m, s);
+  }
+  void on_finish(const Model&, const State&, const std::string&, nlohmann::json& summary) override {
+    summary["checkpoints_written"] = written_;
+  }
+  void write(const Model& m, const State& s) {
+    BlobWriter w;
+    w.put(hash_);
+    w.put_string(std::string(backend_.name()));
+    w.put(m.dt);
+    save_state(w, s);
+    backend_.save(w);
+    w.put<std::uint32_t>(static_cast<std::uint32_t>(others_.size()));
+    for (RunObserver* o : others_) {
+      w.put_string(o->name());
+      o->save(w);
+    }
+    write_checkpoint(path_, w.bytes());
+    ++written_;
+  }
+
+ private:
+  std::string path_;
+  double interval_;
+  std::uint64_t hash_;
+  const Backend& backend_;
+  std::vector<RunObserver*> others_;
+  int written_ = 0;
+};
+
+}  // namespace
+
+std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prepared& prepared,
+                                      std::string& backend) {
+  const std::string scene_path = dir + "/scene.resolved.toml";
+  scene = load_scene(scene_path);
+  std::vector<std::uint8_t> payload = read_checkpoint(dir + "/checkpoint.bin");
+  BlobReader r(payload.data(), payload.size(), dir + "/checkpoint.bin");
+  if (r.get<std::uint64_t>() != fingerprint_of(scene))
+    throw InputError(dir + "/checkpoint.bin: the checkpoint belongs to another scene than " +
+                     scene_path);
+  backend = r.get_string();
+  const double dt = r.get<double>();
+  const TabletSet tablets = read_initial_csv(dir + "/initial.csv");
+  prepared.model = compile_model(scene, tablets.radius, dt);
+  prepared.state = make_state(tablets);
+  prepared.timestep = resolve_time_step(scene, tablets.radius, 0.0);
+  prepared.timestep.dt = dt;
+  return payload;
+}
+
+nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOptions& o,
+                       const std::vector<std::uint8_t>* resume) {
   ensure_output_dir(o.out_dir);
   const std::string dir = o.out_dir;
   Model model = prepared.model;
@@ -63,13 +135,65 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   auto backend = make_backend(o.backend, bopt);
   backend->init(model, state);
 
-  ObserverSet observers = make_observers(scene, model, dir, o);
+  // The scene and the packing first: a resume needs them, and they document a failed run.
+  if (!resume) {
+    write_file_atomic(dir + "/scene.resolved.toml", scene_to_toml(scene));
+    write_initial_csv(dir + "/initial.csv", prepared.state, prepared.model);
+  }
+
+  ObserverSet observers = make_observers(scene, model, dir, o, resume != nullptr);
+  std::vector<RunObserver*> list = observers.list();
+  bool checkpointable = backend->can_checkpoint();
+  std::string blocker = checkpointable ? "" : "the " + std::string(backend->name()) + " backend";
+  for (RunObserver* ob : list)
+    if (!ob->can_checkpoint() && blocker.empty()) {
+      checkpointable = false;
+      blocker = std::string("the ") + ob->name() + " output";
+    }
+  if (scene.output.checkpoint_interval > 0 && !checkpointable)
+    throw InputError("output.checkpoint_interval: " + blocker + " cannot be checkpointed");
+  CheckpointObserver checkpoint(dir + "/checkpoint.bin", scene.output.checkpoint_interval,
+                                fingerprint_of(scene), *backend, list);
+  if (checkpointable) list.push_back(&checkpoint);
+
+  // Resume: restore state, backend and observers from the checkpoint, in the order saved.
+  if (resume) {
+    BlobReader r(resume->data(), resume->size(), dir + "/checkpoint.bin");
+    r.get<std::uint64_t>();
+    if (r.get_string() != backend->name())
+      throw InputError(dir + "/checkpoint.bin: written by another backend");
+    r.get<double>();
+    load_state(r, state);
+    if (state.n != model.n) throw InputError(dir + "/checkpoint.bin: tablet count differs");
+    backend->init(model, state);
+    backend->load(model, r);
+    const auto count = r.get<std::uint32_t>();
+    if (count != observers.list().size())
+      throw InputError(dir + "/checkpoint.bin: outputs differ from the scene's");
+    for (RunObserver* ob : observers.list()) {
+      if (r.get_string() != ob->name())
+        throw InputError(dir + "/checkpoint.bin: outputs differ from the scene's");
+      ob->load(r);
+    }
+    if (!r.at_end()) throw InputError(dir + "/checkpoint.bin: trailing data");
+  }
+
   RunOptions ropt;
   ropt.progress = o.progress && !o.quiet;
   ropt.label = std::string(backend->name());
   ropt.stop = o.stop;
   const RunStats stats =
-      run_rotation(model, state, *backend, scene.simulation.duration, observers.list(), ropt);
+      run_rotation(model, state, *backend, scene.simulation.duration, list, ropt);
+
+  if (stats.interrupted) {
+    if (checkpointable) checkpoint.write(model, state);
+    for (RunObserver* ob : observers.list()) ob->suspend();
+    nlohmann::json partial;
+    partial["interrupted"] = true;
+    partial["checkpoint"] = checkpointable;
+    partial["time_s"] = state.time;
+    return partial;
+  }
 
   nlohmann::json summary;
   summary["scene"] = scene.name;
@@ -95,10 +219,10 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   summary["rpm"] = scene.drum.rpm;
   summary["tablet_diameter_m"] = scene.tablets.diameter;
   summary["seed"] = scene.simulation.seed;
+  summary["resumed"] = resume != nullptr;
   observers.finish(model, state, dir, summary);
-
-  write_file_atomic(dir + "/scene.resolved.toml", scene_to_toml(scene));
-  write_initial_csv(dir + "/initial.csv", prepared.state, prepared.model);
+  checkpoint.on_finish(model, state, dir, summary);
+  summary["state_hash"] = state_hash(state);
   write_file_atomic(dir + "/summary.json", summary.dump(2) + "\n");
   return summary;
 }

@@ -22,8 +22,16 @@ struct JobOptions {
   const std::atomic<bool>* stop = nullptr;
 };
 
-// Creates out_dir (InputError when impossible). Returns the summary that was written.
-nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOptions& options);
+// Creates out_dir (InputError when impossible). Returns the summary that was written; when the
+// run was interrupted (options.stop), writes a checkpoint and returns {"interrupted": true}.
+// With `resume_payload`, continues the checkpointed run in out_dir instead of starting fresh.
+nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOptions& options,
+                       const std::vector<std::uint8_t>* resume_payload = nullptr);
+
+// Rebuilds what run_job needs to resume the run in `dir` (scene.resolved.toml, initial.csv,
+// checkpoint.bin): fills scene and prepared, returns the checkpoint payload.
+std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prepared& prepared,
+                                      std::string& backend);
 
 // Prepares with a settling progress line on stderr when it is a terminal.
 Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet);

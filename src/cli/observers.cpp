@@ -1,5 +1,7 @@
 #include "cli/observers.h"
 
+#include <memory>
+
 #include "io/atomic_file.h"
 #include "io/tablet_csv.h"
 
@@ -9,23 +11,39 @@ namespace {
 // trajectory.csv: every tablet at output.trajectory_interval, committed at the end.
 class TrajectoryObserver final : public RunObserver {
  public:
-  TrajectoryObserver(const std::string& dir, double interval, int precision)
-      : file_(dir + "/trajectory.csv"), interval_(interval), precision_(precision) {
-    file_.write(std::string(kTrajectoryHeader) + "\n");
+  TrajectoryObserver(const std::string& dir, double interval, int precision, bool resuming)
+      : path_(dir + "/trajectory.csv"), interval_(interval), precision_(precision) {
+    if (!resuming) {
+      file_ = std::make_unique<AtomicFile>(path_);
+      file_->write(std::string(kTrajectoryHeader) + "\n");
+    }
   }
+  const char* name() const override { return "trajectory"; }
+  bool can_checkpoint() const override { return true; }
+  void save(BlobWriter& w) override {
+    w.put<std::int64_t>(file_->flush_offset());
+    w.put(frames_);
+  }
+  void load(BlobReader& r) override {
+    const auto offset = r.get<std::int64_t>();
+    frames_ = r.get<int>();
+    file_ = std::make_unique<AtomicFile>(AtomicFile::resume(path_, offset));
+  }
+  void suspend() override { file_->keep_temporary(); }
   double interval() const override { return interval_; }
   void on_sample(const Model& m, const State& s) override {
-    write_trajectory_frame(file_, view_of(m, s), precision_);
+    write_trajectory_frame(*file_, view_of(m, s), precision_);
     ++frames_;
   }
   void on_finish(const Model&, const State&, const std::string&,
                  nlohmann::json& summary) override {
-    file_.commit();
+    file_->commit();
     summary["trajectory_frames"] = frames_;
   }
 
  private:
-  AtomicFile file_;
+  std::string path_;
+  std::unique_ptr<AtomicFile> file_;
   double interval_;
   int precision_;
   int frames_ = 0;
@@ -34,11 +52,11 @@ class TrajectoryObserver final : public RunObserver {
 }  // namespace
 
 ObserverSet make_observers(const Scene& scene, const Model&, const std::string& dir,
-                           const JobOptions&) {
+                           const JobOptions&, bool resuming) {
   ObserverSet set;
   if (scene.output.trajectory_interval > 0)
     set.add(std::make_unique<TrajectoryObserver>(dir, scene.output.trajectory_interval,
-                                                 scene.output.trajectory_precision));
+                                                 scene.output.trajectory_precision, resuming));
   return set;
 }
 

@@ -26,7 +26,8 @@ class ObserverSet {
   std::vector<std::unique_ptr<RunObserver>> owned_;
 };
 
+// `resuming`: the observers will be loaded from a checkpoint (files are reopened, not created).
 ObserverSet make_observers(const Scene& scene, const Model& model, const std::string& dir,
-                           const JobOptions& options);
+                           const JobOptions& options, bool resuming);
 
 }  // namespace drumsim

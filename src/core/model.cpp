@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/blob.h"
+
 namespace drumsim {
 
 double tsuji_restitution(double a) {
@@ -120,6 +122,15 @@ State make_state(const TabletSet& t) {
   s.vel = t.vel;
   s.omega = t.omega;
   return s;
+}
+
+std::uint64_t state_hash(const State& s) {
+  auto bytes = [](const auto& v) { return reinterpret_cast<const std::uint8_t*>(v.data()); };
+  std::uint64_t h = fnv1a(reinterpret_cast<const std::uint8_t*>(&s.step), sizeof s.step);
+  h = fnv1a(bytes(s.id), s.id.size() * sizeof(int), h);
+  for (const std::vector<double>* v : {&s.pos, &s.vel, &s.omega, &s.quat})
+    h = fnv1a(bytes(*v), v->size() * sizeof(double), h);
+  return h;
 }
 
 int tablets_for_fill(const Scene& scene) {

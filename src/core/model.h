@@ -94,6 +94,10 @@ Model compile_model(const Scene& scene, const std::vector<double>& radius, doubl
 // A State at rest-orientation from a tablet set.
 State make_state(const TabletSet& tablets);
 
+// FNV-1a hash of every changing quantity of a State (ids, positions, velocities, angular
+// velocities, orientations, step): equal hashes mean bit-identical states.
+std::uint64_t state_hash(const State& s);
+
 // Number of tablets a bulk fill fraction stands for: N = fill V_drum phi / V_tablet.
 int tablets_for_fill(const Scene& scene);
 

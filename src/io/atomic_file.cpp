@@ -9,12 +9,40 @@
 
 #include "core/error.h"
 
+#include <unistd.h>
+
 namespace drumsim {
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   tmp_ = path_ + ".tmp";
   file_ = std::fopen(tmp_.c_str(), "wb");
   if (!file_) throw RunError("cannot write " + path_ + ": " + std::strerror(errno));
+}
+
+AtomicFile AtomicFile::resume(std::string path, long offset) {
+  AtomicFile f;
+  f.path_ = std::move(path);
+  f.tmp_ = f.path_ + ".tmp";
+  f.file_ = std::fopen(f.tmp_.c_str(), "r+b");
+  if (!f.file_) throw InputError(f.tmp_ + ": partial output of the interrupted run is missing");
+  std::fseek(f.file_, 0, SEEK_END);
+  if (std::ftell(f.file_) < offset || ftruncate(fileno(f.file_), offset) != 0 ||
+      std::fseek(f.file_, offset, SEEK_SET) != 0) {
+    std::fclose(f.file_);
+    f.file_ = nullptr;
+    throw InputError(f.tmp_ + ": shorter than the checkpoint says; cannot resume");
+  }
+  return f;
+}
+
+long AtomicFile::flush_offset() {
+  if (std::fflush(file_) != 0 || fsync(fileno(file_)) != 0) check();
+  return std::ftell(file_);
+}
+
+void AtomicFile::keep_temporary() {
+  if (file_) std::fclose(file_);
+  file_ = nullptr;
 }
 
 AtomicFile::~AtomicFile() {

@@ -10,6 +10,9 @@ namespace drumsim {
 class AtomicFile {
  public:
   explicit AtomicFile(std::string path);
+  // Reopens the temporary of an interrupted run, cut back to `offset` bytes, for appending.
+  // Throws InputError when it is missing or shorter than `offset`.
+  static AtomicFile resume(std::string path, long offset);
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
@@ -20,8 +23,16 @@ class AtomicFile {
   // Flushes, checks for errors, closes and renames into place. Throws RunError on failure.
   void commit();
   const std::string& path() const { return path_; }
+  // Flushes to disk and returns the number of bytes written so far (for checkpoints).
+  long flush_offset();
+  // Closes without renaming or deleting: the temporary stays for a resume.
+  void keep_temporary();
+  AtomicFile(AtomicFile&& o) noexcept : path_(std::move(o.path_)), tmp_(std::move(o.tmp_)), file_(o.file_) {
+    o.file_ = nullptr;
+  }
 
  private:
+  AtomicFile() = default;
   void check();
   std::string path_, tmp_;
   std::FILE* file_ = nullptr;

@@ -29,8 +29,9 @@ RunStats run_rotation(const Model& model, State& state, Backend& backend, double
     const double iv = observers[k]->interval();
     every[k] = iv > 0 ? std::max<std::int64_t>(1, std::llround(iv / model.dt)) : 0;
   }
+  const bool fresh = state.step == 0;
   for (RunObserver* o : observers) o->on_start(model, state);
-  for (std::size_t k = 0; k < observers.size(); ++k)
+  for (std::size_t k = 0; k < observers.size() && fresh; ++k)
     if (every[k]) observers[k]->on_sample(model, state);
 
   const bool show = opt.progress && isatty(STDERR_FILENO);
@@ -38,14 +39,14 @@ RunStats run_rotation(const Model& model, State& state, Backend& backend, double
   const auto t0 = clock::now();
   auto last_print = t0;
   const std::int64_t start_step = state.step;
-  while (state.step - start_step < total) {
+  while (state.step < total) {
     // Advance to the next observer event (or the end).
-    const std::int64_t done = state.step - start_step;
+    const std::int64_t done = state.step;
     std::int64_t next = total;
     for (std::int64_t e : every)
       if (e) next = std::min(next, (done / e + 1) * e);
     backend.step(model, state, static_cast<int>(next - done));
-    const std::int64_t now_done = state.step - start_step;
+    const std::int64_t now_done = state.step;
     for (std::size_t k = 0; k < observers.size(); ++k)
       if (every[k] && now_done % every[k] == 0) observers[k]->on_sample(model, state);
 
@@ -54,10 +55,12 @@ RunStats run_rotation(const Model& model, State& state, Backend& backend, double
       last_print = now;
       const double wall = std::chrono::duration<double>(now - t0).count();
       const double frac = static_cast<double>(now_done) / total;
-      const double rate = wall > 0 ? model.n * static_cast<double>(now_done) / wall : 0;
+      const double frac_here = static_cast<double>(now_done - start_step) / (total - start_step);
+      const double rate =
+          wall > 0 ? model.n * static_cast<double>(now_done - start_step) / wall : 0;
       std::fprintf(stderr, "\r[%s] t = %.2f / %.2f s  %3.0f %%  ETA %s  %.2f M particle-steps/s ",
                    opt.label.c_str(), now_done * model.dt, total * model.dt, 100 * frac,
-                   format_clock(frac > 0 ? wall * (1 - frac) / frac : NAN).c_str(), rate * 1e-6);
+                   format_clock(frac_here > 0 ? wall * (1 - frac_here) / frac_here : NAN).c_str(), rate * 1e-6);
       std::fflush(stderr);
     }
     if (opt.stop && opt.stop->load()) {

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "backends/backend.h"
+#include "core/blob.h"
 #include "core/model.h"
 #include "core/scene.h"
 
@@ -26,6 +27,15 @@ class RunObserver {
   // fields to the summary.
   virtual void on_finish(const Model&, const State&, const std::string& dir,
                          nlohmann::json& summary) = 0;
+
+  // Checkpoints. An observer that keeps state across samples saves it here, so a resumed run
+  // continues exactly; one that cannot says so and checkpointing is refused.
+  virtual const char* name() const = 0;
+  virtual bool can_checkpoint() const { return false; }
+  virtual void save(BlobWriter&) {}
+  virtual void load(BlobReader&) {}
+  // The run was interrupted: keep partial files for a later resume instead of deleting them.
+  virtual void suspend() {}
 };
 
 struct RunStats {
@@ -42,8 +52,9 @@ struct RunOptions {
   const std::atomic<bool>* stop = nullptr;  // set asynchronously to stop after the current step
 };
 
-// Runs `duration` seconds of rotation. Observers are called at t = 0 (on_start + on_sample) and
-// whenever the step count reaches a multiple of round(interval / dt).
+// Runs rotation until state.step reaches round(duration / dt) (a resumed state continues where
+// it stopped). Observers get on_start, then on_sample at step 0 (not when resuming) and whenever
+// the step count reaches a multiple of round(interval / dt).
 RunStats run_rotation(const Model& model, State& state, Backend& backend, double duration,
                       const std::vector<RunObserver*>& observers, const RunOptions& options);
 

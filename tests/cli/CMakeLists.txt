@@ -1,2 +1,2 @@
-drumsim_test(cli_tests SOURCES test_cli.cpp LIBS drumsim_io nlohmann_json::nlohmann_json)
+drumsim_test(cli_tests SOURCES test_cli.cpp test_checkpoint.cpp LIBS drumsim_io nlohmann_json::nlohmann_json)
 add_dependencies(cli_tests drumsim)

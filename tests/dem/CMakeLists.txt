@@ -1,4 +1,4 @@
 drumsim_test(dem_tests
   SOURCES test_contact.cpp test_motion.cpp
   LIBS drumsim_backends)
-drumsim_test(drum_tests SOURCES test_drum.cpp LIBS drumsim_sim)
+drumsim_test(drum_tests SOURCES test_drum.cpp test_determinism.cpp LIBS drumsim_sim)

@@ -92,6 +92,26 @@ class DemBackend final : public Backend {
 
   double max_overlap_ratio() const override { return max_overlap_; }
 
+  bool can_checkpoint() const override { return true; }
+  void save(BlobWriter& w) const override {
+    w.put(max_overlap_);
+    w.put_vector(force_);
+    w.put_vector(torque_);
+    w.put_vector(wall_history_);
+    neighbors_.save(w);
+  }
+  void load(const Model& model, BlobReader& r) override {
+    max_overlap_ = r.get<double>();
+    r.get_vector(force_);
+    r.get_vector(torque_);
+    r.get_vector(wall_history_);
+    neighbors_.load(r);
+    if (force_.size() != 3 * static_cast<std::size_t>(model.n) ||
+        wall_history_.size() != 3 * static_cast<std::size_t>(model.n) * n_walls_)
+      throw InputError("checkpoint: DEM state does not match the scene");
+    on_rebuild(model);
+  }
+
  private:
   // After a neighbour-list build: grow the pair buffers (with headroom, so steady runs stop
   // allocating) and fill in each pair's contact coefficients.

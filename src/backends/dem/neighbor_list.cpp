@@ -127,4 +127,28 @@ void NeighborList::build(int n, const double* pos, const double* radius, double 
   pos_at_build_.assign(pos, pos + 3 * n);
 }
 
+void NeighborList::save(BlobWriter& w) const {
+  w.put(skin_);
+  w.put(builds_);
+  w.put_vector(start_);
+  w.put_vector(partner_);
+  w.put_vector(history_);
+  w.put_vector(first_);
+  w.put_vector(rev_start_);
+  w.put_vector(rev_pair_);
+  w.put_vector(pos_at_build_);
+}
+
+void NeighborList::load(BlobReader& r) {
+  skin_ = r.get<double>();
+  builds_ = r.get<std::int64_t>();
+  r.get_vector(start_);
+  r.get_vector(partner_);
+  r.get_vector(history_);
+  r.get_vector(first_);
+  r.get_vector(rev_start_);
+  r.get_vector(rev_pair_);
+  r.get_vector(pos_at_build_);
+}
+
 }  // namespace drumsim::dem

@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/blob.h"
+
 namespace drumsim::dem {
 
 class NeighborList {
@@ -33,6 +35,9 @@ class NeighborList {
   int first_of(int k) const { return first_[k]; }
   std::int64_t builds() const { return builds_; }
   double skin() const { return skin_; }
+  // Everything that decides future results: the lists, their history and the build positions.
+  void save(BlobWriter& w) const;
+  void load(BlobReader& r);
 
  private:
   double skin_ = 0;

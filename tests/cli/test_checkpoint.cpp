@@ -1,0 +1,142 @@
+// Checkpoint and restart: a run killed (SIGKILL) or interrupted (SIGINT) and resumed ends
+// bit-identical to the uninterrupted run; bad checkpoints are refused.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::string> kSets = {
+    "--set", "tablets.count=150",          "--set", "simulation.settle=0.2",
+    "--set", "simulation.duration=0.5",    "--set", "output.checkpoint_interval=0.05",
+    "--set", "output.trajectory_interval=0.01", "--quiet"};
+
+pid_t spawn(std::vector<std::string> args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    static std::string bin = DRUMSIM_BINARY;
+    argv.push_back(bin.data());
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    freopen("/dev/null", "w", stderr);
+    execv(bin.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::vector<std::string> run_args(const fs::path& out) {
+  std::vector<std::string> a = {"run", std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
+                                "--out", out.string()};
+  a.insert(a.end(), kSets.begin(), kSets.end());
+  return a;
+}
+
+nlohmann::json summary(const fs::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  return nlohmann::json::parse(in);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Waits until the run has written a checkpoint past its first one, then signals it.
+void signal_after_checkpoint(pid_t pid, const fs::path& dir, int sig) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::uintmax_t first = 0;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
+    std::error_code ec;
+    const auto t = fs::last_write_time(dir / "checkpoint.bin", ec);
+    if (!ec) {
+      const auto stamp = static_cast<std::uintmax_t>(t.time_since_epoch().count());
+      if (first == 0) first = stamp;
+      else if (stamp != first) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  kill(pid, sig);
+}
+
+class Checkpoint : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    ref_ = fs::temp_directory_path() / "drumsim_ckpt_ref";
+    fs::remove_all(ref_);
+    ASSERT_EQ(wait_exit(spawn(run_args(ref_))), 0);
+  }
+  static fs::path ref_;
+};
+fs::path Checkpoint::ref_;
+
+TEST_F(Checkpoint, KilledAndResumedRunIsBitIdentical) {
+  const fs::path d = fs::temp_directory_path() / "drumsim_ckpt_kill";
+  fs::remove_all(d);
+  const pid_t pid = spawn(run_args(d));
+  signal_after_checkpoint(pid, d, SIGKILL);
+  ASSERT_EQ(wait_exit(pid), 128 + SIGKILL);
+  ASSERT_FALSE(fs::exists(d / "summary.json"));
+  ASSERT_EQ(wait_exit(spawn({"run", "--resume", d.string(), "--quiet"})), 0);
+  EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
+  EXPECT_TRUE(summary(d)["resumed"].get<bool>());
+  EXPECT_EQ(slurp(d / "trajectory.csv"), slurp(ref_ / "trajectory.csv"));
+}
+
+TEST_F(Checkpoint, InterruptWritesACheckpointAndExitsCleanly) {
+  const fs::path d = fs::temp_directory_path() / "drumsim_ckpt_int";
+  fs::remove_all(d);
+  const pid_t pid = spawn(run_args(d));
+  signal_after_checkpoint(pid, d, SIGINT);
+  ASSERT_EQ(wait_exit(pid), 130);
+  ASSERT_EQ(wait_exit(spawn({"run", "--resume", d.string(), "--quiet"})), 0);
+  EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
+}
+
+TEST_F(Checkpoint, CorruptedTruncatedOrForeignCheckpointsAreRefused) {
+  const fs::path d = fs::temp_directory_path() / "drumsim_ckpt_bad";
+  fs::remove_all(d);
+  fs::copy(ref_, d);
+  const std::string good = slurp(d / "checkpoint.bin");
+  ASSERT_GT(good.size(), 100u);
+  auto resume_code = [&] { return wait_exit(spawn({"run", "--resume", d.string(), "--quiet"})); };
+  // Truncated.
+  std::ofstream(d / "checkpoint.bin", std::ios::binary) << good.substr(0, good.size() / 2);
+  EXPECT_EQ(resume_code(), 2);
+  // One flipped byte in the payload: checksum mismatch.
+  std::string flipped = good;
+  flipped[flipped.size() / 2] ^= 0x40;
+  std::ofstream(d / "checkpoint.bin", std::ios::binary) << flipped;
+  EXPECT_EQ(resume_code(), 2);
+  // Another scene: the fingerprint differs.
+  std::ofstream(d / "checkpoint.bin", std::ios::binary) << good;
+  std::ofstream(d / "scene.resolved.toml", std::ios::app) << "\n[drum]\n";
+  std::string scene = slurp(d / "scene.resolved.toml");
+  scene.replace(scene.find("rpm = 50.0"), 10, "rpm = 51.0");
+  std::ofstream(d / "scene.resolved.toml") << scene.substr(0, scene.rfind("\n[drum]\n"));
+  EXPECT_EQ(resume_code(), 2);
+  // Missing.
+  fs::remove(d / "checkpoint.bin");
+  EXPECT_EQ(resume_code(), 2);
+}
+
+}  // namespace
