@@ -18,7 +18,8 @@ option(DRUMSIM_WERROR "Treat warnings as errors" OFF)
 
 # Warnings and floating-point contract: no FMA contraction, so results do not depend on the
 # compiler's fusing decisions (determinism across builds of the same machine).
-add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
+# -fno-math-errno lets sqrt compile to one instruction (we never read errno).
+add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno)
 if(DRUMSIM_WERROR)
   add_compile_options(-Werror)
 endif()

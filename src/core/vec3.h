@@ -16,7 +16,10 @@ struct Vec3 {
   constexpr Vec3 operator-(const Vec3& o) const { return {x - o.x, y - o.y, z - o.z}; }
   constexpr Vec3 operator-() const { return {-x, -y, -z}; }
   constexpr Vec3 operator*(double s) const { return {x * s, y * s, z * s}; }
-  constexpr Vec3 operator/(double s) const { return {x / s, y / s, z / s}; }
+  constexpr Vec3 operator/(double s) const {  // one division, three multiplications
+    const double r = 1.0 / s;
+    return {x * r, y * r, z * r};
+  }
   Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
   Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
   Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }

@@ -20,8 +20,8 @@ namespace {
 
 const std::vector<std::string> kSets = {
     "--set", "tablets.count=150",          "--set", "simulation.settle=0.2",
-    "--set", "simulation.duration=0.5",    "--set", "output.checkpoint_interval=0.05",
-    "--set", "output.trajectory_interval=0.01", "--quiet"};
+    "--set", "simulation.duration=3.0",    "--set", "output.checkpoint_interval=0.05",
+    "--set", "output.trajectory_interval=0.05", "--quiet"};
 
 pid_t spawn(std::vector<std::string> args) {
   const pid_t pid = fork();
@@ -81,13 +81,17 @@ void signal_after_checkpoint(pid_t pid, const fs::path& dir, int sig) {
 class Checkpoint : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    ref_ = fs::temp_directory_path() / "drumsim_ckpt_ref";
+    // One reference run per test process (ctest runs these tests as separate processes).
+    ref_ = fs::temp_directory_path() / ("drumsim_ckpt_ref_" + std::to_string(getpid()));
     fs::remove_all(ref_);
-    ASSERT_EQ(wait_exit(spawn(run_args(ref_))), 0);
+    ref_code_ = wait_exit(spawn(run_args(ref_)));
   }
+  void SetUp() override { ASSERT_EQ(ref_code_, 0) << "the reference run failed"; }
+  static int ref_code_;
   static fs::path ref_;
 };
 fs::path Checkpoint::ref_;
+int Checkpoint::ref_code_ = -1;
 
 TEST_F(Checkpoint, KilledAndResumedRunIsBitIdentical) {
   const fs::path d = fs::temp_directory_path() / "drumsim_ckpt_kill";
