@@ -88,6 +88,10 @@ std::ifstream open_input(const std::string& path, const char* what) {
 
 TabletSet read_initial_csv(const std::string& path) {
   std::ifstream in = open_input(path, "initial tablets CSV");
+  return read_initial_csv(in, path);
+}
+
+TabletSet read_initial_csv(std::istream& in, const std::string& path) {
   CsvLineParser p(path, kInitialHeader);
   std::string line;
   long line_no = 1;
@@ -145,6 +149,11 @@ void write_trajectory_frame(AtomicFile& f, const FrameView& fr, int precision) {
 void read_trajectory_csv(const std::string& path,
                          const std::function<void(const Frame&)>& on_frame) {
   std::ifstream in = open_input(path, "trajectory CSV");
+  read_trajectory_csv(in, path, on_frame);
+}
+
+void read_trajectory_csv(std::istream& in, const std::string& path,
+                         const std::function<void(const Frame&)>& on_frame) {
   CsvLineParser p(path, kTrajectoryHeader);
   std::string line;
   long line_no = 1;

@@ -2,6 +2,7 @@
 // trajectory (header t,id,x,y,z,vx,vy,vz,wx,wy,wz,r, frames in time order).
 #pragma once
 #include <functional>
+#include <istream>
 #include <string>
 
 #include "core/frame.h"
@@ -16,6 +17,7 @@ inline constexpr const char* kTrajectoryHeader = "t,id,x,y,z,vx,vy,vz,wx,wy,wz,r
 // Reads an initial-state CSV. Throws InputError naming file:line and column for a missing file,
 // bad header, bad number, NaN/inf, non-positive radius or duplicate id.
 TabletSet read_initial_csv(const std::string& path);
+TabletSet read_initial_csv(std::istream& in, const std::string& name);
 void write_initial_csv(const std::string& path, const State& s, const Model& m);
 
 // Appends one frame to an open trajectory file (header written by the caller).
@@ -23,5 +25,7 @@ void write_trajectory_frame(AtomicFile& f, const FrameView& frame, int precision
 
 // Streams the frames of a trajectory CSV to `on_frame`. Throws InputError on malformed input.
 void read_trajectory_csv(const std::string& path, const std::function<void(const Frame&)>& on_frame);
+void read_trajectory_csv(std::istream& in, const std::string& name,
+                         const std::function<void(const Frame&)>& on_frame);
 
 }  // namespace drumsim
