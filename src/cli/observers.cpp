@@ -2,6 +2,8 @@
 
 #include <memory>
 
+#include "analysis/analysis_output.h"
+#include "analysis/coating_analysis.h"
 #include "io/atomic_file.h"
 #include "io/tablet_csv.h"
 
@@ -49,11 +51,34 @@ class TrajectoryObserver final : public RunObserver {
   int frames_ = 0;
 };
 
+// Coating statistics: feeds every sample to the engine, writes its files and summary fields.
+// A renderer observer can read the current alpha / surface time through engine().
+class AnalysisObserver final : public RunObserver {
+ public:
+  explicit AnalysisObserver(const Scene& scene)
+      : engine_(scene), interval_(scene.output.sample_interval) {}
+  const CoatingAnalysis& engine() const { return engine_; }
+  const char* name() const override { return "analysis"; }
+  double interval() const override { return interval_; }
+  void on_sample(const Model& m, const State& s) override { engine_.add_frame(view_of(m, s)); }
+  void on_finish(const Model&, const State&, const std::string& dir,
+                 nlohmann::json& summary) override {
+    write_analysis_outputs(engine_, dir, summary);
+    const double wall = summary.value("wall_s", 0.0);
+    if (wall > 0) summary["analysis_share_of_run"] = summary["analysis_wall_s"].get<double>() / wall;
+  }
+
+ private:
+  CoatingAnalysis engine_;
+  double interval_;
+};
+
 }  // namespace
 
 ObserverSet make_observers(const Scene& scene, const Model&, const std::string& dir,
                            const JobOptions&, bool resuming) {
   ObserverSet set;
+  set.add(std::make_unique<AnalysisObserver>(scene));
   if (scene.output.trajectory_interval > 0)
     set.add(std::make_unique<TrajectoryObserver>(dir, scene.output.trajectory_interval,
                                                  scene.output.trajectory_precision, resuming));

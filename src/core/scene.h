@@ -74,6 +74,7 @@ struct SprayDef {
   Vec3 center;              // used when center_mode == kPoint [m]
   SprayDirection direction_mode = SprayDirection::kSurfaceNormal;
   Vec3 direction{0, -1, 0}; // used when direction_mode == kVector (towards the bed)
+  double smoothing = 0.2;   // time constant of the running fit placing a "surface" zone [s]
 };
 
 struct AnalysisDef {
@@ -81,6 +82,7 @@ struct AnalysisDef {
   double debounce = 0.0;              // events closer than this merge (debounced stats) [s]
   std::vector<int> alpha_trace_ids{0, 1, 2};  // tablets whose alpha(t) goes to alpha_trace.csv
   double repose_tolerance_deg = 1.0;  // steady state: angle stays within this band
+  double cov_fit_start = 0.0;         // CoV(t) power-law fit from this coating time [s]; 0 = auto
 };
 
 struct OutputDef {

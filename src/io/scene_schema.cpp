@@ -133,6 +133,9 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
                    {"surface-normal", "vertical"}, 2, "-",
                    "Spray direction (towards the bed): \"surface-normal\" (inward normal of the "
                    "fitted surface), \"vertical\" (along gravity), or a vector.");
+  v.number("smoothing", s.spray.smoothing, Range::non_negative(), "s",
+           "Time constant of the running average of the surface fit that places a \"surface\" "
+           "zone and a \"surface-normal\" direction (0 = each frame's own fit).");
   v.end_table();
 
   v.begin_table("analysis", "Coating statistics options.");
@@ -144,6 +147,9 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
              "Tablet ids whose alpha(t) goes to alpha_trace.csv.");
   v.number("repose_tolerance_deg", s.analysis.repose_tolerance_deg, Range::positive(), "deg",
            "Steady state: the repose angle stays within this band of its final mean.");
+  v.number("cov_fit_start", s.analysis.cov_fit_start, Range::non_negative(), "s",
+           "CoV(t) ~ t^b is fitted from this coating time (since analysis.start) to the end; "
+           "0 = one fifth of the window.");
   v.end_table();
 
   v.begin_table("output", "What is written and how often.");

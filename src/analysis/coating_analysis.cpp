@@ -1,0 +1,233 @@
+#include "analysis/coating_analysis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <string>
+
+#include "core/error.h"
+
+namespace drumsim {
+namespace {
+
+// Width of the moving average the steady-state test smooths the repose angle with [s].
+constexpr double kSteadySmoothing = 0.5;
+// Axial bins of the coverage report.
+constexpr int kAxialBins = 10;
+
+}  // namespace
+
+double canonical_time(double t) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.12g", t);
+  return std::strtod(buf, nullptr);
+}
+
+CoatingAnalysis::CoatingAnalysis(const Scene& scene)
+    : spray_(scene.spray), analysis_(scene.analysis), drum_(drum_geometry(scene)), fitter_(drum_) {}
+
+double CoatingAnalysis::z_mean(int i) const {
+  return window_samples_ ? z_sum_[i] / window_samples_ : NAN;
+}
+
+void CoatingAnalysis::add_frame(const FrameView& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double t = canonical_time(f.t);
+
+  // The first frame fixes the tablet set; later frames must match it.
+  if (surface_.empty()) {
+    ids_.assign(f.id, f.id + f.n);
+    events_.reset(f.n, spray_.threshold, analysis_.debounce);
+    z_start_.assign(f.n, 0.0), z_end_.assign(f.n, 0.0), z_sum_.assign(f.n, 0.0);
+    std::map<int, int> index;
+    for (int i = 0; i < f.n; ++i) index.emplace(f.id[i], i);
+    for (int id : analysis_.alpha_trace_ids) {
+      const auto it = index.find(id);
+      if (it == index.end()) missing_trace_ids_.push_back(id);
+      else trace_index_.push_back(it->second);
+    }
+  } else {
+    if (f.n != static_cast<int>(ids_.size()) ||
+        (f.n > 0 && std::memcmp(f.id, ids_.data(), sizeof(int) * f.n) != 0))
+      throw InputError("frame at t = " + std::to_string(f.t) +
+                       " s: the tablets differ from the first frame (count, ids or order)");
+    if (!(t > t_prev_))
+      throw InputError("frame at t = " + std::to_string(f.t) +
+                       " s: times must increase (previous frame at t = " +
+                       std::to_string(t_prev_) + " s)");
+  }
+
+  // Surface, zone, alpha.
+  SurfaceSample s;
+  s.t = t;
+  s.fit = fitter_.fit(f);
+  place_zone(t, s.fit);
+  s.zone = zone_;
+  ratio_.compute(f, zone_, alpha_);
+  s.candidates = ratio_.candidates();
+  s.visible = ratio_.visible();
+  surface_.push_back(s);
+  if (t >= analysis_.start) count_window_sample(t, f);
+  t_prev_ = t;
+  busy_ += std::chrono::steady_clock::now() - t0;
+}
+
+void CoatingAnalysis::place_zone(double t, const SurfaceFit& fit) {
+  // Running fit: exponential average of the line's inclination, offset and middle.
+  if (fit.ok) {
+    if (!have_fit_) {
+      fit_slope_ = fit.slope, fit_offset_ = fit.offset, fit_h_mid_ = fit.h_mid;
+      have_fit_ = true;
+    } else {
+      const double w = spray_.smoothing > 0 ? 1 - std::exp(-(t - fit_time_) / spray_.smoothing) : 1;
+      fit_slope_ += w * (fit.slope - fit_slope_);
+      fit_offset_ += w * (fit.offset - fit_offset_);
+      fit_h_mid_ += w * (fit.h_mid - fit_h_mid_);
+    }
+    fit_time_ = t;
+  }
+
+  // Centre and direction from the scene's modes.
+  zone_ = SprayZone{};
+  zone_.radius = 0.5 * spray_.diameter;
+  bool ok = true;
+  if (spray_.center_mode == SprayCenter::kPoint) zone_.center = spray_.center;
+  else if (have_fit_) zone_.center = surface_center(drum_, fit_slope_, fit_offset_, fit_h_mid_);
+  else ok = false;
+  switch (spray_.direction_mode) {
+    case SprayDirection::kVector:
+      zone_.direction = normalized(spray_.direction);
+      break;
+    case SprayDirection::kVertical:
+      zone_.direction = norm(drum_.gravity) > 0 ? normalized(drum_.gravity) : -drum_.up;
+      break;
+    case SprayDirection::kSurfaceNormal:
+      if (have_fit_) zone_.direction = surface_inward_normal(drum_, fit_slope_);
+      else ok = false;
+      break;
+  }
+  zone_.valid = ok;
+}
+
+void CoatingAnalysis::count_window_sample(double t, const FrameView& f) {
+  const int n = f.n;
+  events_.add_sample(t, alpha_.data());
+
+  // CoV(t) and the never-sprayed fraction so far.
+  CovSample c;
+  c.t = t;
+  events_.surface_time_moments(c.surface_time_mean, c.surface_time_std);
+  if (c.surface_time_mean > 0) c.cov = c.surface_time_std / c.surface_time_mean;
+  int never = 0;
+  for (int i = 0; i < n; ++i) never += events_.events()[i] == 0;
+  c.fraction_never_sprayed = n ? static_cast<double>(never) / n : NAN;
+  cov_.push_back(c);
+
+  // alpha traces, axial positions, where the zone sat.
+  for (int i : trace_index_) trace_.push_back({t, ids_[i], alpha_[i]});
+  for (int i = 0; i < n; ++i) {
+    const double z = dot(Vec3::load(&f.pos[3 * i]), drum_.axis);
+    if (window_samples_ == 0) z_start_[i] = z;
+    z_end_[i] = z;
+    z_sum_[i] += z;
+  }
+  if (zone_.valid) {
+    center_sum_ += zone_.center;
+    center_sq_ += Vec3{zone_.center.x * zone_.center.x, zone_.center.y * zone_.center.y,
+                       zone_.center.z * zone_.center.z};
+    direction_sum_ += zone_.direction;
+  } else {
+    ++no_zone_;
+  }
+  candidates_sum_ += ratio_.candidates();
+  ++window_samples_;
+}
+
+CoatingReport CoatingAnalysis::report() const {
+  CoatingReport r;
+  r.stats = coating_stats(events_);
+  r.samples = samples();
+  r.window_samples = window_samples_;
+  r.samples_without_zone = no_zone_;
+  r.wall_s = std::chrono::duration<double>(busy_).count();
+  r.missing_trace_ids = missing_trace_ids_;
+  if (window_samples_ > 1) r.sample_interval_mean_s = events_.window() / (window_samples_ - 1);
+  if (window_samples_ > 0) r.candidates_mean = candidates_sum_ / window_samples_;
+
+  // Repose angle and steady state, over every sample (the transient included).
+  std::vector<double> t, a, a_pca, a_chord;
+  for (const SurfaceSample& s : surface_) {
+    t.push_back(s.t);
+    a.push_back(s.fit.angle_deg);
+    a_pca.push_back(s.fit.angle_pca_deg);
+    a_chord.push_back(s.fit.angle_chord_deg);
+  }
+  const double tol = analysis_.repose_tolerance_deg;
+  r.steady = detect_steady_state(t, a, tol, kSteadySmoothing);
+  r.steady_pca = detect_steady_state(t, a_pca, tol, kSteadySmoothing);
+  r.steady_chord = detect_steady_state(t, a_chord, tol, kSteadySmoothing);
+
+  // CoV(tau): power-law fit and the times to 10 % and 5 %.
+  std::vector<double> tau, cov;
+  for (const CovSample& c : cov_) tau.push_back(c.t - events_.t_first()), cov.push_back(c.cov);
+  const double window = events_.window();
+  const double from = analysis_.cov_fit_start > 0 ? analysis_.cov_fit_start : 0.2 * window;
+  r.cov_fit = fit_power_law(tau, cov, from, window);
+  r.time_to_cov_10pct_s = r.cov_fit.x_at(0.10);
+  r.time_to_cov_5pct_s = r.cov_fit.x_at(0.05);
+  for (std::size_t k = 0; k < tau.size(); ++k) {
+    if (std::isnan(r.cov_10pct_reached_s) && cov[k] <= 0.10) r.cov_10pct_reached_s = tau[k];
+    if (std::isnan(r.cov_5pct_reached_s) && cov[k] <= 0.05) r.cov_5pct_reached_s = tau[k];
+  }
+
+  // Where the zone sat on average.
+  const int zoned = window_samples_ - no_zone_;
+  if (zoned > 0) {
+    r.spray_center_mean = center_sum_ / zoned;
+    const Vec3 m = r.spray_center_mean;
+    const Vec3 sq = center_sq_ / zoned;
+    r.spray_center_rms_m =
+        std::sqrt(std::max(0.0, sq.x - m.x * m.x + sq.y - m.y * m.y + sq.z - m.z * m.z));
+    r.spray_direction_mean = normalized(direction_sum_);
+  }
+
+  // Axial coverage: the zone's axial extent, and sprayed fractions per axial bin (mean z).
+  const Vec3 d = r.spray_direction_mean;
+  const double dz = dot(d, drum_.axis);
+  r.zone_axial_extent_m = spray_.diameter * std::sqrt(std::max(0.0, 1 - dz * dz));
+  const double length = 2 * drum_.half_length;
+  r.zone_fraction_of_length = std::min(1.0, r.zone_axial_extent_m / length);
+  const int n = events_.n();
+  if (window_samples_ > 0 && n > 0) {
+    std::vector<int> cnt(kAxialBins, 0), sprayed(kAxialBins, 0);
+    std::vector<double> ts(kAxialBins, 0.0);
+    double disp2 = 0;
+    for (int i = 0; i < n; ++i) {
+      const double zm = z_mean(i);
+      const int b = std::clamp(static_cast<int>((zm + drum_.half_length) / length * kAxialBins),
+                               0, kAxialBins - 1);
+      ++cnt[b];
+      sprayed[b] += events_.events()[i] > 0;
+      ts[b] += events_.surface_time()[i];
+      disp2 += (z_end_[i] - z_start_[i]) * (z_end_[i] - z_start_[i]);
+    }
+    r.axial_displacement_rms_m = std::sqrt(disp2 / n);
+    for (int b = 0; b < kAxialBins; ++b) {
+      AxialBin bin;
+      bin.z_lo = -drum_.half_length + length * b / kAxialBins;
+      bin.z_hi = -drum_.half_length + length * (b + 1) / kAxialBins;
+      bin.tablets = cnt[b];
+      if (cnt[b]) {
+        bin.fraction_sprayed = static_cast<double>(sprayed[b]) / cnt[b];
+        bin.surface_time_mean_s = ts[b] / cnt[b];
+      }
+      r.axial_bins.push_back(bin);
+    }
+  }
+  return r;
+}
+
+}  // namespace drumsim
