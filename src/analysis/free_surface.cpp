@@ -74,7 +74,7 @@ SurfaceFit FreeSurfaceFitter::fit(const FrameView& f) {
     if (profile++ == 0) first_h = h, first_v = v;
     last_h = h, last_v = v;
     // Away from the drum wall: the surface point at least 2 d inside it.
-    if (drum_.enabled && std::hypot(h, v) > drum_.radius - 2 * d) continue;
+    if (drum_.enabled && h * h + v * v > (drum_.radius - 2 * d) * (drum_.radius - 2 * d)) continue;
     col_h_.push_back(h);
     col_v_.push_back(v);
   }

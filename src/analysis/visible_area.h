@@ -5,13 +5,14 @@
 // each circle that lie on the boundary of R (counter-clockwise for the two "inside" circles D_t
 // and C, clockwise for the "outside" occluders). A circle's boundary arcs are found by cutting it
 // at its crossings with every other circle and testing each piece's midpoint against the other
-// constraints. Containments are resolved first (an occluder covering the disk gives 0, a circle
-// containing another drops out, coincident occluders are merged), so the remaining pairs either
-// cross properly or are disjoint/nested and the midpoint tests never sit on a shared arc.
-// Cost: O(m^2) per circle, O(m^3) per tablet for m occluders (m is small: only occluders that
-// are themselves visible are passed, see surface_ratio.h).
+// constraints by an angular sweep: each other circle covers none, all, or one arc of it (found
+// with square roots only, ordered by a pseudo-angle; atan2 only for the arcs that count).
+// Containments are resolved first (an occluder covering the disk or the zone gives 0, a circle
+// containing another drops out, coincident occluders are merged), so no two circles coincide.
+// Cost: O(m log m) per circle, O(m^2 log m) per tablet for m occluders (m is small: only
+// occluders that are themselves visible are passed, see surface_ratio.h).
 // Accuracy: exact up to floating-point rounding (|error| < 1e-12 of the disk area in the tests);
-// near-tangent crossings lose precision to ~1e-8 through acos, on slivers of negligible area.
+// arcs narrower than 2e-9 rad are dropped, which bounds slivers of relative area < 1e-17.
 #pragma once
 #include <span>
 #include <vector>
@@ -23,11 +24,18 @@ struct Disk {
   double r = 0;         // radius [m]
 };
 
+// One end of an arc of circle k covered by another circle.
+struct ArcEvent {
+  double key;   // pseudo-angle of the end, in [0, 4)
+  double x, y;  // unit direction of the end from circle k's centre
+  int type;     // +1/-1: an inside-constraint's arc starts/ends; +2/-2: an occluder's
+};
+
 // Scratch buffers, so that repeated calls do not allocate.
 struct VisibleAreaScratch {
   std::vector<Disk> circles;
-  std::vector<int> sense;       // +1 inside constraint, -1 outside constraint (circles)
-  std::vector<double> angles;   // crossing angles on one circle
+  std::vector<int> sense;         // +1 inside constraint, -1 outside constraint (circles)
+  std::vector<ArcEvent> events;   // arc ends on one circle
 };
 
 // Area of tablet ∩ zone minus the union of `occluders` [m^2].
