@@ -1,1 +1,213 @@
+// End to end through the CLI: a short, half-length drum run (about 450 tablets, 2 s) gives
+// non-trivial coating statistics; `drumsim analyze` of its trajectory (written at the sampling
+// interval with 17 digits) reproduces them exactly; the same frames as a LAMMPS dump give the
+// same statistics; malformed input is a clean input error naming file:line.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kBinary = DRUMSIM_BINARY;
+const std::string kScene = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml";
+const std::string kSets =
+    " --set drum.length=0.03 --set simulation.duration=2 --set output.sample_interval=0.01"
+    " --set output.trajectory_interval=0.01 --set output.trajectory_precision=17";
+
+// Fields that measure wall time, not the statistics.
+bool is_timing(const std::string& key) {
+  return key == "analysis_wall_s" || key == "analysis_ms_per_sample";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+nlohmann::json load_json(const fs::path& p) { return nlohmann::json::parse(slurp(p)); }
+
+// Runs a shell command; returns its exit status and leaves stderr in `err`.
+int run(const std::string& cmd, const fs::path& err_file, std::string* err = nullptr) {
+  const int rc = std::system((cmd + " 2> " + err_file.string()).c_str());
+  if (err) *err = slurp(err_file);
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// A scratch directory removed at the end.
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& tag)
+      : path(fs::path(testing::TempDir()) / ("drumsim_" + tag + "_" + std::to_string(getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+void check_run_statistics(const fs::path& dir) {
+  const nlohmann::json s = load_json(dir / "run/summary.json");
+  for (const char* k : {"repose_angle_deg", "steady_after_s", "surface_time_mean_s",
+                        "surface_time_std_s", "circulation_time_mean_s",
+                        "tablets_with_2plus_events", "cov", "cov_exponent", "time_to_cov_10pct_s",
+                        "time_to_cov_5pct_s", "fraction_never_sprayed", "spray_center",
+                        "spray_direction"})
+    EXPECT_TRUE(s.contains(k)) << k;
+  const int n = s["n_tablets"];
+  EXPECT_GT(n, 300);
+  EXPECT_GT(s["surface_time_mean_s"].get<double>(), 0.0);
+  EXPECT_GT(s["tablets_with_2plus_events"].get<int>(), 10);
+  EXPECT_GT(s["circulation_time_mean_s"].get<double>(), 0.05);
+  EXPECT_GT(s["cov"].get<double>(), 0.3);
+  EXPECT_LT(s["cov_exponent"].get<double>(), 0.0);
+  const double never = s["fraction_never_sprayed"];
+  EXPECT_GT(never, 0.0);
+  EXPECT_LT(never, 1.0);
+  const double angle = s["repose_angle_deg"];
+  EXPECT_GT(angle, 10.0);
+  EXPECT_LT(angle, 45.0);
+  // The "surface" zone sits inside the drum, below the axis, spraying downwards.
+  const auto c = s["spray_center"].get<std::vector<double>>();
+  const auto d = s["spray_direction"].get<std::vector<double>>();
+  EXPECT_LT(std::hypot(c[0], c[1]), 0.03);
+  EXPECT_NEAR(std::hypot(d[0], d[1], d[2]), 1.0, 1e-9);
+  EXPECT_LT(d[1], -0.7);
+  // Files: one row per tablet, per traced sample, per sample.
+  const auto lines = [](const fs::path& p) {
+    const std::string t = slurp(p);
+    return std::count(t.begin(), t.end(), '\n');
+  };
+  EXPECT_EQ(lines(dir / "run/tablets.csv"), n + 1);
+  const int samples = s["analysis_samples"];
+  EXPECT_EQ(lines(dir / "run/repose.csv"), samples + 1);
+  EXPECT_EQ(lines(dir / "run/cov.csv"), samples + 1);
+  EXPECT_EQ(lines(dir / "run/alpha_trace.csv"), 3 * samples + 1);
+}
+
+void check_offline_equals_online(const fs::path& dir) {
+  const fs::path out = dir / "offline";
+  ASSERT_EQ(run(kBinary + " analyze " + (dir / "run/trajectory.csv").string() + " --scene " +
+                    kScene + kSets + " --quiet --frame-alpha --out " + out.string(),
+                dir / "offline.err"),
+            0)
+      << slurp(dir / "offline.err");
+  const nlohmann::json on = load_json(dir / "run/summary.json");
+  const nlohmann::json off = load_json(out / "summary.json");
+  int compared = 0;
+  for (auto it = off.begin(); it != off.end(); ++it) {
+    if (!on.contains(it.key()) || is_timing(it.key()) || it.key() == "n_tablets") continue;
+    EXPECT_EQ(on[it.key()], it.value()) << it.key();  // bit-identical doubles
+    ++compared;
+  }
+  EXPECT_GT(compared, 40);
+  for (const char* f : {"tablets.csv", "repose.csv", "cov.csv", "alpha_trace.csv"})
+    EXPECT_EQ(slurp(dir / "run" / f), slurp(out / f)) << f;
+  // frame_alpha.csv: every tablet at every frame.
+  const std::string fa = slurp(out / "frame_alpha.csv");
+  EXPECT_EQ(std::count(fa.begin(), fa.end(), '\n'),
+            on["analysis_samples"].get<long>() * on["n_tablets"].get<long>() + 1);
+}
+
+void check_dump_equals_online(const fs::path& dir) {
+  // Rewrite trajectory.csv as a dump: TIMESTEP = t / dt, columns reordered, diameter instead of
+  // radius, rows shuffled.
+  const nlohmann::json on = load_json(dir / "run/summary.json");
+  const double dt = on["dt_s"];
+  std::ifstream in(dir / "run/trajectory.csv");
+  std::ofstream dump(dir / "run.dump");
+  std::string line;
+  std::getline(in, line);  // header t,id,x,y,z,vx,vy,vz,wx,wy,wz,r
+  std::map<long long, std::vector<std::string>> frames;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    const long long step = std::llround(std::stod(f[0]) / dt);
+    char row[256];
+    std::snprintf(row, sizeof row, "1 %s %s %s %.17g %s", f[4].c_str(), f[1].c_str(),
+                  f[2].c_str(), 2 * std::stod(f[11]), f[3].c_str());
+    frames[step].push_back(row);
+  }
+  std::mt19937 rng(1);
+  for (auto& [step, rows] : frames) {
+    std::shuffle(rows.begin(), rows.end(), rng);
+    dump << "ITEM: TIMESTEP\n" << step << "\nITEM: NUMBER OF ATOMS\n" << rows.size()
+         << "\nITEM: BOX BOUNDS ff ff ff\n-0.03 0.03\n-0.03 0.03\n-0.015 0.015\n"
+         << "ITEM: ATOMS type z id x diameter y\n";
+    for (const auto& r : rows) dump << r << "\n";
+  }
+  dump.close();
+  char dt_arg[64];
+  std::snprintf(dt_arg, sizeof dt_arg, " --dt %.17g", dt);
+  const fs::path out = dir / "dump";
+  ASSERT_EQ(run(kBinary + " analyze " + (dir / "run.dump").string() + " --scene " + kScene +
+                    kSets + dt_arg + " --quiet --out " + out.string(),
+                dir / "dump.err"),
+            0)
+      << slurp(dir / "dump.err");
+  const nlohmann::json off = load_json(out / "summary.json");
+  EXPECT_EQ(off["format"], "lammps-dump");
+  // Times t = step dt differ from the run's accumulated times in the last digits only.
+  for (const char* k : {"surface_time_mean_s", "surface_time_std_s", "circulation_time_mean_s",
+                        "cov", "repose_angle_deg", "fraction_never_sprayed"})
+    EXPECT_NEAR(off[k].get<double>(), on[k].get<double>(), 1e-9 * std::abs(on[k].get<double>()))
+        << k;
+  EXPECT_EQ(off["tablets_with_2plus_events"], on["tablets_with_2plus_events"]);
+  EXPECT_EQ(off["analysis_samples"], on["analysis_samples"]);
+}
+
+// One run serves all checks (ctest runs each TEST in its own process).
+TEST(AnalysisCli, ShortDrumRunThenOfflineAndDumpAnalyses) {
+  const TempDir tmp("analysis_cli");
+  const fs::path& dir = tmp.path;
+  ASSERT_EQ(run(kBinary + " run " + kScene + kSets + " --quiet --out " + (dir / "run").string(),
+                dir / "run.err"),
+            0)
+      << slurp(dir / "run.err");
+  {
+    SCOPED_TRACE("run statistics");
+    check_run_statistics(dir);
+  }
+  {
+    SCOPED_TRACE("offline == online");
+    check_offline_equals_online(dir);
+  }
+  {
+    SCOPED_TRACE("LAMMPS dump");
+    check_dump_equals_online(dir);
+  }
+}
+
+TEST(AnalysisCli, MalformedInputIsAnInputErrorWithFileAndLine) {
+  const TempDir tmp("analysis_bad");
+  const fs::path& dir = tmp.path;
+  std::ofstream(dir / "bad.dump") << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\nmany\n";
+  std::string err;
+  EXPECT_EQ(run(kBinary + " analyze " + (dir / "bad.dump").string() + " --scene " + kScene +
+                    " --quiet --out " + (dir / "bad").string(),
+                dir / "bad.err", &err),
+            2);
+  EXPECT_NE(err.find("bad.dump:4"), std::string::npos) << err;
+  std::ofstream(dir / "bad.csv") << "t,id,x,y,z,vx,vy,vz,wx,wy,wz,r\n0,0,0,0,0,0,0,0,0,0,0,-1\n";
+  EXPECT_EQ(run(kBinary + " analyze " + (dir / "bad.csv").string() + " --scene " + kScene +
+                    " --quiet --out " + (dir / "bad").string(),
+                dir / "bad.err", &err),
+            2);
+  EXPECT_NE(err.find("bad.csv:2"), std::string::npos) << err;
+}
+
+}  // namespace

@@ -1,0 +1,84 @@
+// The streaming engine (coating_analysis.h) on synthetic frames: a tablet crossing a fixed
+// beam gives the expected events; the renderer API; the analysis start; a changed tablet set.
+#include "analysis/coating_analysis.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "core/error.h"
+
+namespace drumsim {
+namespace {
+
+// A fixed vertical beam of radius 8 mm at the origin; tablet 0 slides along x through it,
+// tablet 1 rests far outside, tablet 2 sits under tablet 0's path (hidden while 0 is above).
+Scene beam_scene() {
+  Scene s;
+  s.spray.center_mode = SprayCenter::kPoint;
+  s.spray.center = {0, 0, 0};
+  s.spray.direction_mode = SprayDirection::kVector;
+  s.spray.direction = {0, -1, 0};
+  s.analysis.alpha_trace_ids = {0, 42};
+  return s;
+}
+
+struct Frames {
+  std::vector<int> id{0, 1, 2};
+  std::vector<double> pos, radius{0.002, 0.002, 0.002};
+  FrameView at(double t, double x0) {
+    pos = {x0, 0, 0, 0.02, 0, 0.02, 0, -0.004, 0};
+    FrameView f;
+    f.t = t, f.n = 3, f.id = id.data(), f.pos = pos.data(), f.radius = radius.data();
+    return f;
+  }
+};
+
+TEST(CoatingAnalysis, TabletCrossingAFixedBeam) {
+  CoatingAnalysis a(beam_scene());
+  Frames fr;
+  // x0 from -20 mm to +20 mm in 1 mm steps every 0.01 s: alpha > 0.5 while |x0| < 8 mm
+  // (centre inside the circle, more than half the disk in), i.e. x0 = -7..7 mm: 15 samples.
+  for (int k = 0; k <= 40; ++k) a.add_frame(fr.at(0.01 * k, -0.020 + 0.001 * k));
+  const EventCounter& e = a.events();
+  EXPECT_EQ(e.events()[0], 1);
+  EXPECT_NEAR(e.surface_time()[0], 0.15, 1e-12);
+  EXPECT_EQ(e.events()[1], 0);
+  // Tablet 2 is on the beam axis under the path: visible (alpha 1) except while 0 covers it.
+  EXPECT_EQ(e.events()[2], 2);
+  // Renderer API: the last frame's alpha and the accumulated times, indexed like the frame.
+  ASSERT_EQ(a.alpha().size(), 3u);
+  EXPECT_EQ(a.alpha()[0], 0.0);
+  EXPECT_EQ(a.alpha()[2], 1.0);
+  EXPECT_EQ(a.surface_time()[0], e.surface_time()[0]);
+  EXPECT_TRUE(a.spray_zone().valid);
+  // alpha_trace: id 0 at every sample; id 42 does not exist and is reported.
+  EXPECT_EQ(a.alpha_trace().size(), 41u);
+  const CoatingReport r = a.report();
+  EXPECT_EQ(r.missing_trace_ids, std::vector<int>{42});
+  EXPECT_NEAR(r.stats.fraction_never_sprayed, 1.0 / 3, 1e-12);
+  EXPECT_NEAR(r.zone_fraction_of_length, 0.016 / 0.060, 1e-12);
+}
+
+TEST(CoatingAnalysis, StartOffsetSkipsEarlySamples) {
+  Scene s = beam_scene();
+  s.analysis.start = 0.2;  // the crossing is over by then (x0 > 8 mm after t = 0.28 s)
+  CoatingAnalysis a(s);
+  Frames fr;
+  for (int k = 0; k <= 40; ++k) a.add_frame(fr.at(0.01 * k, -0.020 + 0.001 * k));
+  EXPECT_NEAR(a.events().surface_time()[0], 0.08, 1e-12);  // x0 = 0..7 mm: t = 0.20..0.27
+  EXPECT_NEAR(a.events().window(), 0.2, 1e-12);
+}
+
+TEST(CoatingAnalysis, ChangedTabletSetIsAnInputError) {
+  CoatingAnalysis a(beam_scene());
+  Frames fr;
+  a.add_frame(fr.at(0, 0));
+  fr.id[1] = 9;
+  EXPECT_THROW(a.add_frame(fr.at(0.01, 0)), InputError);
+  fr.id[1] = 1;
+  EXPECT_THROW(a.add_frame(fr.at(0.0, 0)), InputError);  // time does not increase
+}
+
+}  // namespace
+}  // namespace drumsim
