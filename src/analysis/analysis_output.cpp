@@ -110,6 +110,7 @@ void add_analysis_summary(const CoatingAnalysis& a, const CoatingReport& r, nloh
   j["repose_angle_chord_deg"] = num(r.steady_chord.angle_deg);
   j["steady"] = r.steady.steady;
   j["repose_tolerance_deg"] = a.settings().repose_tolerance_deg;
+  j["repose_window_s"] = r.repose_window_s;
 
   // Events, circulation (literal and debounced), CoV fit.
   j["tablets_with_fewer_than_2_events"] = s.tablets_with_fewer_events;
@@ -156,6 +157,7 @@ void add_analysis_summary(const CoatingAnalysis& a, const CoatingReport& r, nloh
 
   // Cost.
   j["analysis_wall_s"] = r.wall_s;
+  j["analysis_cpu_s"] = r.cpu_s;
   j["analysis_ms_per_sample"] = r.samples ? 1e3 * r.wall_s / r.samples : 0.0;
 }
 

@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <map>
+#include <numbers>
 #include <string>
 
 #include "core/error.h"
@@ -13,8 +15,8 @@
 namespace drumsim {
 namespace {
 
-// Width of the moving average the steady-state test smooths the repose angle with [s].
-constexpr double kSteadySmoothing = 0.5;
+// Steady state: the repose angle's moving average spans two revolutions, at least this [s].
+constexpr double kMinReposeWindow = 1.0;
 // Axial bins of the coverage report.
 constexpr int kAxialBins = 10;
 
@@ -29,12 +31,25 @@ double canonical_time(double t) {
 CoatingAnalysis::CoatingAnalysis(const Scene& scene)
     : spray_(scene.spray), analysis_(scene.analysis), drum_(drum_geometry(scene)), fitter_(drum_) {}
 
+double CoatingAnalysis::repose_window() const {
+  if (analysis_.repose_window > 0) return analysis_.repose_window;
+  const double revolution = drum_.omega != 0 ? 2 * std::numbers::pi / std::abs(drum_.omega) : 0;
+  return std::max(kMinReposeWindow, 2 * revolution);
+}
+
 double CoatingAnalysis::z_mean(int i) const {
   return window_samples_ ? z_sum_[i] / window_samples_ : NAN;
 }
 
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 void CoatingAnalysis::add_frame(const FrameView& f) {
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = thread_cpu_seconds();
   const double t = canonical_time(f.t);
 
   // The first frame fixes the tablet set; later frames must match it.
@@ -73,6 +88,7 @@ void CoatingAnalysis::add_frame(const FrameView& f) {
   if (t >= analysis_.start) count_window_sample(t, f);
   t_prev_ = t;
   busy_ += std::chrono::steady_clock::now() - t0;
+  busy_cpu_ += thread_cpu_seconds() - cpu0;
 }
 
 void CoatingAnalysis::place_zone(double t, const SurfaceFit& fit) {
@@ -153,6 +169,7 @@ CoatingReport CoatingAnalysis::report() const {
   r.window_samples = window_samples_;
   r.samples_without_zone = no_zone_;
   r.wall_s = std::chrono::duration<double>(busy_).count();
+  r.cpu_s = busy_cpu_;
   r.missing_trace_ids = missing_trace_ids_;
   if (window_samples_ > 1) r.sample_interval_mean_s = events_.window() / (window_samples_ - 1);
   if (window_samples_ > 0) r.candidates_mean = candidates_sum_ / window_samples_;
@@ -166,9 +183,10 @@ CoatingReport CoatingAnalysis::report() const {
     a_chord.push_back(s.fit.angle_chord_deg);
   }
   const double tol = analysis_.repose_tolerance_deg;
-  r.steady = detect_steady_state(t, a, tol, kSteadySmoothing);
-  r.steady_pca = detect_steady_state(t, a_pca, tol, kSteadySmoothing);
-  r.steady_chord = detect_steady_state(t, a_chord, tol, kSteadySmoothing);
+  r.repose_window_s = repose_window();
+  r.steady = detect_steady_state(t, a, tol, r.repose_window_s);
+  r.steady_pca = detect_steady_state(t, a_pca, tol, r.repose_window_s);
+  r.steady_chord = detect_steady_state(t, a_chord, tol, r.repose_window_s);
 
   // CoV(tau): power-law fit and the times to 10 % and 5 %.
   std::vector<double> tau, cov;

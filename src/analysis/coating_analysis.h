@@ -71,7 +71,9 @@ struct CoatingReport {
   std::vector<AxialBin> axial_bins;
   double axial_displacement_rms_m = NAN;  // rms of z_end - z_start over the window [m]
   double candidates_mean = NAN;
-  double wall_s = 0;  // time spent in add_frame [s]
+  double repose_window_s = 0;  // moving-average width of the steady-state test [s]
+  double wall_s = 0;  // wall time spent in add_frame [s]
+  double cpu_s = 0;   // thread CPU time spent in add_frame [s]
   std::vector<int> missing_trace_ids;
 };
 
@@ -102,6 +104,7 @@ class CoatingAnalysis {
   double z_start(int i) const { return z_start_[i]; }
   double z_end(int i) const { return z_end_[i]; }
   double z_mean(int i) const;
+  double repose_window() const;  // analysis.repose_window, or two revolutions (>= 1 s)
   const SprayDef& spray() const { return spray_; }
   const AnalysisDef& settings() const { return analysis_; }
   const DrumGeometry& drum() const { return drum_; }
@@ -134,9 +137,12 @@ class CoatingAnalysis {
   Vec3 center_sum_, center_sq_, direction_sum_;
   double candidates_sum_ = 0;
   std::chrono::steady_clock::duration busy_{};
+  double busy_cpu_ = 0;
 };
 
 // t rounded to 12 significant digits (the trajectory format's time precision).
 double canonical_time(double t);
+// CPU time of the calling thread [s].
+double thread_cpu_seconds();
 
 }  // namespace drumsim

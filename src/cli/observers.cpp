@@ -1,5 +1,6 @@
 #include "cli/observers.h"
 
+#include <ctime>
 #include <memory>
 
 #include "analysis/analysis_output.h"
@@ -60,17 +61,22 @@ class AnalysisObserver final : public RunObserver {
   const CoatingAnalysis& engine() const { return engine_; }
   const char* name() const override { return "analysis"; }
   double interval() const override { return interval_; }
+  void on_start(const Model&, const State&) override { cpu_start_ = std::clock(); }
   void on_sample(const Model& m, const State& s) override { engine_.add_frame(view_of(m, s)); }
   void on_finish(const Model&, const State&, const std::string& dir,
                  nlohmann::json& summary) override {
+    const double cpu = static_cast<double>(std::clock() - cpu_start_) / CLOCKS_PER_SEC;
     write_analysis_outputs(engine_, dir, summary);
+    // Shares of the rotation phase: of its wall time, and of the process CPU time.
     const double wall = summary.value("wall_s", 0.0);
     if (wall > 0) summary["analysis_share_of_run"] = summary["analysis_wall_s"].get<double>() / wall;
+    if (cpu > 0) summary["analysis_cpu_share_of_run"] = summary["analysis_cpu_s"].get<double>() / cpu;
   }
 
  private:
   CoatingAnalysis engine_;
   double interval_;
+  std::clock_t cpu_start_ = 0;
 };
 
 }  // namespace

@@ -83,6 +83,7 @@ struct AnalysisDef {
   std::vector<int> alpha_trace_ids{0, 1, 2};  // tablets whose alpha(t) goes to alpha_trace.csv
   double repose_tolerance_deg = 1.0;  // steady state: angle stays within this band
   double cov_fit_start = 0.0;         // CoV(t) power-law fit from this coating time [s]; 0 = auto
+  double repose_window = 0.0;         // steady state: moving-average width [s]; 0 = auto
 };
 
 struct OutputDef {

@@ -147,6 +147,9 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
              "Tablet ids whose alpha(t) goes to alpha_trace.csv.");
   v.number("repose_tolerance_deg", s.analysis.repose_tolerance_deg, Range::positive(), "deg",
            "Steady state: the repose angle stays within this band of its final mean.");
+  v.number("repose_window", s.analysis.repose_window, Range::non_negative(), "s",
+           "Steady state: width of the centred moving average of the repose angle; 0 = two "
+           "drum revolutions, at least 1 s.");
   v.number("cov_fit_start", s.analysis.cov_fit_start, Range::non_negative(), "s",
            "CoV(t) ~ t^b is fitted from this coating time (since analysis.start) to the end; "
            "0 = one fifth of the window.");

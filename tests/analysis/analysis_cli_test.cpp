@@ -29,7 +29,7 @@ const std::string kSets =
 
 // Fields that measure wall time, not the statistics.
 bool is_timing(const std::string& key) {
-  return key == "analysis_wall_s" || key == "analysis_ms_per_sample";
+  return key == "analysis_wall_s" || key == "analysis_cpu_s" || key == "analysis_ms_per_sample";
 }
 
 std::string slurp(const fs::path& p) {
