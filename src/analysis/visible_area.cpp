@@ -84,9 +84,12 @@ double visible_area(const Disk& tablet, const Disk& zone, std::span<const Disk> 
   for (std::size_t k = first_occluder; k < s.circles.size(); ++k) {
     for (std::size_t l = first_occluder; l < s.circles.size(); ++l) {
       if (l == k || s.sense[l] == 0) continue;
+      // b contains a when b.r - a.r >= their distance (ties: the earlier one is kept).
       const Disk &a = s.circles[k], &b = s.circles[l];
-      const double d = dist(a.x - b.x, a.y - b.y);
-      if (b.r > d + a.r || (b.r == d + a.r && l < k)) {
+      const double gap = b.r - a.r;
+      if (gap < 0) continue;
+      const double d2 = (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y);
+      if (gap * gap > d2 || (gap * gap == d2 && l < k)) {
         s.sense[k] = 0;
         break;
       }
