@@ -162,6 +162,46 @@ void CoatingAnalysis::count_window_sample(double t, const FrameView& f) {
   ++window_samples_;
 }
 
+namespace {
+constexpr const char* kBlobTag = "coating-analysis-1";
+}  // namespace
+
+void CoatingAnalysis::save(BlobWriter& w) const {
+  w.put_string(kBlobTag);
+  w.put_vector(ids_), w.put_vector(trace_index_), w.put_vector(missing_trace_ids_);
+  w.put_vector(alpha_);
+  w.put(zone_), w.put(have_fit_), w.put(fit_slope_), w.put(fit_offset_), w.put(fit_h_mid_),
+      w.put(fit_time_), w.put(t_prev_);
+  w.put_vector(surface_), w.put_vector(cov_), w.put_vector(trace_);
+  w.put_vector(z_start_), w.put_vector(z_end_), w.put_vector(z_sum_);
+  w.put(window_samples_), w.put(no_zone_), w.put(center_sum_), w.put(center_sq_),
+      w.put(direction_sum_), w.put(candidates_sum_);
+  w.put(std::chrono::duration<double>(busy_).count()), w.put(busy_cpu_);
+  events_.save(w);
+}
+
+void CoatingAnalysis::load(BlobReader& r) {
+  if (r.get_string() != kBlobTag)
+    throw InputError("checkpoint: the coating analysis was saved by another version");
+  r.get_vector(ids_), r.get_vector(trace_index_), r.get_vector(missing_trace_ids_);
+  r.get_vector(alpha_);
+  zone_ = r.get<SprayZone>(), have_fit_ = r.get<bool>();
+  fit_slope_ = r.get<double>(), fit_offset_ = r.get<double>(), fit_h_mid_ = r.get<double>();
+  fit_time_ = r.get<double>(), t_prev_ = r.get<double>();
+  r.get_vector(surface_), r.get_vector(cov_), r.get_vector(trace_);
+  r.get_vector(z_start_), r.get_vector(z_end_), r.get_vector(z_sum_);
+  window_samples_ = r.get<int>(), no_zone_ = r.get<int>();
+  center_sum_ = r.get<Vec3>(), center_sq_ = r.get<Vec3>(), direction_sum_ = r.get<Vec3>();
+  candidates_sum_ = r.get<double>();
+  busy_ = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(r.get<double>()));
+  busy_cpu_ = r.get<double>();
+  events_.load(r);
+  if (events_.n() != static_cast<int>(ids_.size()) || alpha_.size() != ids_.size() ||
+      z_sum_.size() != ids_.size())
+    throw InputError("checkpoint: the coating analysis does not match its tablets");
+}
+
 CoatingReport CoatingAnalysis::report() const {
   CoatingReport r;
   r.stats = coating_stats(events_);

@@ -95,6 +95,11 @@ class CoatingAnalysis {
   int samples() const { return static_cast<int>(surface_.size()); }
   double latest_time() const { return t_prev_; }
 
+  // Checkpoints: the accumulators and series (the settings come from the scene). load throws
+  // InputError on a blob from another version or tablet set.
+  void save(BlobWriter& w) const;
+  void load(BlobReader& r);
+
   // Results.
   CoatingReport report() const;
   const EventCounter& events() const { return events_; }

@@ -69,6 +69,25 @@ void EventCounter::surface_time_moments(double& mean, double& std) const {
   std = std::sqrt(s2 / n_);
 }
 
+void EventCounter::save(BlobWriter& w) const {
+  w.put(n_), w.put(samples_), w.put(threshold_), w.put(debounce_), w.put(t_first_),
+      w.put(t_last_);
+  w.put_vector(above_), w.put_vector(surface_time_), w.put_vector(events_),
+      w.put_vector(db_events_);
+  w.put_vector(first_start_), w.put_vector(last_start_), w.put_vector(db_first_),
+      w.put_vector(db_last_), w.put_vector(last_end_);
+}
+
+void EventCounter::load(BlobReader& r) {
+  n_ = r.get<int>(), samples_ = r.get<int>();
+  threshold_ = r.get<double>(), debounce_ = r.get<double>();
+  t_first_ = r.get<double>(), t_last_ = r.get<double>();
+  r.get_vector(above_), r.get_vector(surface_time_), r.get_vector(events_),
+      r.get_vector(db_events_);
+  r.get_vector(first_start_), r.get_vector(last_start_), r.get_vector(db_first_),
+      r.get_vector(db_last_), r.get_vector(last_end_);
+}
+
 CoatingStats coating_stats(const EventCounter& c) {
   CoatingStats st;
   st.n = c.n();

@@ -17,6 +17,8 @@
 #include <span>
 #include <vector>
 
+#include "core/blob.h"
+
 namespace drumsim {
 
 class EventCounter {
@@ -37,6 +39,10 @@ class EventCounter {
   double mean_circulation(int i, bool debounced) const;
   // T_s and population sigma of the current T_i.
   void surface_time_moments(double& mean, double& std) const;
+
+  // Checkpoints: every accumulator, so a resumed run counts on exactly.
+  void save(BlobWriter& w) const;
+  void load(BlobReader& r);
 
  private:
   int n_ = 0, samples_ = 0;

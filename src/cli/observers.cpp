@@ -60,6 +60,9 @@ class AnalysisObserver final : public RunObserver {
       : engine_(scene), interval_(scene.output.sample_interval) {}
   const CoatingAnalysis& engine() const { return engine_; }
   const char* name() const override { return "analysis"; }
+  bool can_checkpoint() const override { return true; }
+  void save(BlobWriter& w) override { engine_.save(w); }
+  void load(BlobReader& r) override { engine_.load(r); }
   double interval() const override { return interval_; }
   void on_start(const Model&, const State&) override { cpu_start_ = std::clock(); }
   void on_sample(const Model& m, const State& s) override { engine_.add_frame(view_of(m, s)); }
