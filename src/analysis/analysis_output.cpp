@@ -25,24 +25,28 @@ const char* center_mode(const SprayDef& s) {
 }
 const char* direction_mode(const SprayDef& s) {
   switch (s.direction_mode) {
-    case SprayDirection::kSurfaceNormal: return "surface-normal";
-    case SprayDirection::kVertical: return "vertical";
-    case SprayDirection::kVector: break;
+    case SprayDirection::kSurfaceNormal:
+      return "surface-normal";
+    case SprayDirection::kVertical:
+      return "vertical";
+    case SprayDirection::kVector:
+      break;
   }
   return "vector";
 }
 
 void write_tablets(const CoatingAnalysis& a, const std::string& path) {
   AtomicFile f(path);
-  f.write("id,surface_time_s,events,mean_circulation_s,events_debounced,"
-          "mean_circulation_debounced_s,first_event_s,z_start_m,z_mean_m,z_end_m\n");
+  f.write(
+      "id,surface_time_s,events,mean_circulation_s,events_debounced,"
+      "mean_circulation_debounced_s,first_event_s,z_start_m,z_mean_m,z_end_m\n");
   const EventCounter& e = a.events();
   for (int i = 0; i < e.n(); ++i)
     f.write(std::to_string(a.ids()[i]) + "," + field(e.surface_time()[i]) + "," +
             std::to_string(e.events()[i]) + "," + field(e.mean_circulation(i, false)) + "," +
             std::to_string(e.events_debounced()[i]) + "," + field(e.mean_circulation(i, true)) +
-            "," + tfield(e.first_event(i)) + "," + field(a.z_start(i)) + "," +
-            field(a.z_mean(i)) + "," + field(a.z_end(i)) + "\n");
+            "," + tfield(e.first_event(i)) + "," + field(a.z_start(i)) + "," + field(a.z_mean(i)) +
+            "," + field(a.z_end(i)) + "\n");
   f.commit();
 }
 
@@ -56,17 +60,18 @@ void write_alpha_trace(const CoatingAnalysis& a, const std::string& path) {
 
 void write_repose(const CoatingAnalysis& a, const std::string& path) {
   AtomicFile f(path);
-  f.write("t,angle_deg,angle_pca_deg,angle_chord_deg,columns,spray_cx,spray_cy,spray_cz,"
-          "spray_dx,spray_dy,spray_dz,candidates,visible\n");
+  f.write(
+      "t,angle_deg,angle_pca_deg,angle_chord_deg,columns,spray_cx,spray_cy,spray_cz,"
+      "spray_dx,spray_dy,spray_dz,candidates,visible\n");
   for (const SurfaceSample& s : a.surface_series()) {
     const double nan = NAN;
     const Vec3 c = s.zone.valid ? s.zone.center : Vec3{nan, nan, nan};
     const Vec3 d = s.zone.valid ? s.zone.direction : Vec3{nan, nan, nan};
     f.write(tfield(s.t) + "," + field(s.fit.angle_deg) + "," + field(s.fit.angle_pca_deg) + "," +
-            field(s.fit.angle_chord_deg) + "," + std::to_string(s.fit.columns) + "," +
-            field(c.x) + "," + field(c.y) + "," + field(c.z) + "," + field(d.x) + "," +
-            field(d.y) + "," + field(d.z) + "," + std::to_string(s.candidates) + "," +
-            std::to_string(s.visible) + "\n");
+            field(s.fit.angle_chord_deg) + "," + std::to_string(s.fit.columns) + "," + field(c.x) +
+            "," + field(c.y) + "," + field(c.z) + "," + field(d.x) + "," + field(d.y) + "," +
+            field(d.z) + "," + std::to_string(s.candidates) + "," + std::to_string(s.visible) +
+            "\n");
   }
   f.commit();
 }
@@ -77,8 +82,8 @@ void write_cov(const CoatingAnalysis& a, const std::string& path) {
   const double t0 = a.events().t_first();
   for (const CovSample& c : a.cov_series())
     f.write(tfield(c.t) + "," + tfield(c.t - t0) + "," + field(c.surface_time_mean) + "," +
-            field(c.surface_time_std) + "," + field(c.cov) + "," +
-            field(c.fraction_never_sprayed) + "\n");
+            field(c.surface_time_std) + "," + field(c.cov) + "," + field(c.fraction_never_sprayed) +
+            "\n");
   f.commit();
 }
 
@@ -98,10 +103,10 @@ void add_analysis_summary(const CoatingAnalysis& a, const CoatingReport& r, nloh
   j["time_to_cov_10pct_s"] = num(r.time_to_cov_10pct_s);
   j["time_to_cov_5pct_s"] = num(r.time_to_cov_5pct_s);
   j["fraction_never_sprayed"] = num(s.fraction_never_sprayed);
-  j["spray_center"] = r.window_samples > r.samples_without_zone ? vec(r.spray_center_mean)
-                                                                 : nlohmann::json();
-  j["spray_direction"] = r.window_samples > r.samples_without_zone ? vec(r.spray_direction_mean)
-                                                                    : nlohmann::json();
+  j["spray_center"] =
+      r.window_samples > r.samples_without_zone ? vec(r.spray_center_mean) : nlohmann::json();
+  j["spray_direction"] =
+      r.window_samples > r.samples_without_zone ? vec(r.spray_direction_mean) : nlohmann::json();
 
   // Repose diagnostics.
   j["repose_method"] = "profile-line-fit";

@@ -7,9 +7,8 @@
 //   cov.csv          t,tau,T_s(t),sigma(t),CoV(t),fraction never sprayed
 // Every file is written through AtomicFile. An empty CSV field means "undefined" (NaN).
 #pragma once
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "analysis/coating_analysis.h"
 

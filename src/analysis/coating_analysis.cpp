@@ -61,8 +61,10 @@ void CoatingAnalysis::add_frame(const FrameView& f) {
     for (int i = 0; i < f.n; ++i) index.emplace(f.id[i], i);
     for (int id : analysis_.alpha_trace_ids) {
       const auto it = index.find(id);
-      if (it == index.end()) missing_trace_ids_.push_back(id);
-      else trace_index_.push_back(it->second);
+      if (it == index.end())
+        missing_trace_ids_.push_back(id);
+      else
+        trace_index_.push_back(it->second);
     }
   } else {
     if (f.n != static_cast<int>(ids_.size()) ||
@@ -71,8 +73,8 @@ void CoatingAnalysis::add_frame(const FrameView& f) {
                        " s: the tablets differ from the first frame (count, ids or order)");
     if (!(t > t_prev_))
       throw InputError("frame at t = " + std::to_string(f.t) +
-                       " s: times must increase (previous frame at t = " +
-                       std::to_string(t_prev_) + " s)");
+                       " s: times must increase (previous frame at t = " + std::to_string(t_prev_) +
+                       " s)");
   }
 
   // Surface, zone, alpha.
@@ -110,9 +112,12 @@ void CoatingAnalysis::place_zone(double t, const SurfaceFit& fit) {
   zone_ = SprayZone{};
   zone_.radius = 0.5 * spray_.diameter;
   bool ok = true;
-  if (spray_.center_mode == SprayCenter::kPoint) zone_.center = spray_.center;
-  else if (have_fit_) zone_.center = surface_center(drum_, fit_slope_, fit_offset_, fit_h_mid_);
-  else ok = false;
+  if (spray_.center_mode == SprayCenter::kPoint)
+    zone_.center = spray_.center;
+  else if (have_fit_)
+    zone_.center = surface_center(drum_, fit_slope_, fit_offset_, fit_h_mid_);
+  else
+    ok = false;
   switch (spray_.direction_mode) {
     case SprayDirection::kVector:
       zone_.direction = normalized(spray_.direction);
@@ -121,8 +126,10 @@ void CoatingAnalysis::place_zone(double t, const SurfaceFit& fit) {
       zone_.direction = norm(drum_.gravity) > 0 ? normalized(drum_.gravity) : -drum_.up;
       break;
     case SprayDirection::kSurfaceNormal:
-      if (have_fit_) zone_.direction = surface_inward_normal(drum_, fit_slope_);
-      else ok = false;
+      if (have_fit_)
+        zone_.direction = surface_inward_normal(drum_, fit_slope_);
+      else
+        ok = false;
       break;
   }
   zone_.valid = ok;
@@ -265,8 +272,8 @@ CoatingReport CoatingAnalysis::report() const {
     double disp2 = 0;
     for (int i = 0; i < n; ++i) {
       const double zm = z_mean(i);
-      const int b = std::clamp(static_cast<int>((zm + drum_.half_length) / length * kAxialBins),
-                               0, kAxialBins - 1);
+      const int b = std::clamp(static_cast<int>((zm + drum_.half_length) / length * kAxialBins), 0,
+                               kAxialBins - 1);
       ++cnt[b];
       sprayed[b] += events_.events()[i] > 0;
       ts[b] += events_.surface_time()[i];

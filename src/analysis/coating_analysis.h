@@ -36,7 +36,7 @@ struct SurfaceSample {
 
 // CoV(t) over the window so far (cov.csv).
 struct CovSample {
-  double t = 0;                 // rotation time [s]
+  double t = 0;                  // rotation time [s]
   double surface_time_mean = 0;  // T_s(t) [s]
   double surface_time_std = 0;   // sigma(t) [s]
   double cov = NAN;
@@ -61,8 +61,8 @@ struct CoatingReport {
   SteadyState steady;
   SteadyState steady_pca, steady_chord;  // the diagnostics' angles over the same rule
   PowerLawFit cov_fit;                   // CoV(tau) = A tau^b, tau = time since window start
-  double time_to_cov_10pct_s = NAN, time_to_cov_5pct_s = NAN;    // predicted, tau [s]
-  double cov_10pct_reached_s = NAN, cov_5pct_reached_s = NAN;    // measured, tau [s]
+  double time_to_cov_10pct_s = NAN, time_to_cov_5pct_s = NAN;  // predicted, tau [s]
+  double cov_10pct_reached_s = NAN, cov_5pct_reached_s = NAN;  // measured, tau [s]
   Vec3 spray_center_mean, spray_direction_mean;  // over the window's samples with a zone
   double spray_center_rms_m = NAN;               // rms distance from the mean centre [m]
   int samples = 0, window_samples = 0, samples_without_zone = 0;
@@ -72,8 +72,8 @@ struct CoatingReport {
   double axial_displacement_rms_m = NAN;  // rms of z_end - z_start over the window [m]
   double candidates_mean = NAN;
   double repose_window_s = 0;  // moving-average width of the steady-state test [s]
-  double wall_s = 0;  // wall time spent in add_frame [s]
-  double cpu_s = 0;   // thread CPU time spent in add_frame [s]
+  double wall_s = 0;           // wall time spent in add_frame [s]
+  double cpu_s = 0;            // thread CPU time spent in add_frame [s]
   std::vector<int> missing_trace_ids;
 };
 

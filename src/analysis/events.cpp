@@ -70,8 +70,7 @@ void EventCounter::surface_time_moments(double& mean, double& std) const {
 }
 
 void EventCounter::save(BlobWriter& w) const {
-  w.put(n_), w.put(samples_), w.put(threshold_), w.put(debounce_), w.put(t_first_),
-      w.put(t_last_);
+  w.put(n_), w.put(samples_), w.put(threshold_), w.put(debounce_), w.put(t_first_), w.put(t_last_);
   w.put_vector(above_), w.put_vector(surface_time_), w.put_vector(events_),
       w.put_vector(db_events_);
   w.put_vector(first_start_), w.put_vector(last_start_), w.put_vector(db_first_),

@@ -31,9 +31,9 @@ class EventCounter {
   int samples() const { return samples_; }
   double window() const { return samples_ ? t_last_ - t_first_ : 0; }  // [s]
   double t_first() const { return t_first_; }
-  const std::vector<double>& surface_time() const { return surface_time_; }  // T_i [s] (n)
-  const std::vector<int>& events() const { return events_; }                 // (n)
-  const std::vector<int>& events_debounced() const { return db_events_; }    // (n)
+  const std::vector<double>& surface_time() const { return surface_time_; }       // T_i [s] (n)
+  const std::vector<int>& events() const { return events_; }                      // (n)
+  const std::vector<int>& events_debounced() const { return db_events_; }         // (n)
   double first_event(int i) const { return events_[i] ? first_start_[i] : NAN; }  // [s]
   // I_i: mean interval between event starts [s]; NaN with fewer than 2 events.
   double mean_circulation(int i, bool debounced) const;

@@ -79,7 +79,8 @@ SurfaceFit FreeSurfaceFitter::fit(const FrameView& f) {
     col_v_.push_back(v);
   }
   const double sign = drum_.omega < 0 ? -1.0 : 1.0;
-  if (profile >= 2) out.angle_chord_deg = sign * kDeg * std::atan2(last_v - first_v, last_h - first_h);
+  if (profile >= 2)
+    out.angle_chord_deg = sign * kDeg * std::atan2(last_v - first_v, last_h - first_h);
   if (n_pca >= 2) {
     const double mh = sh / n_pca, mv = sv / n_pca;
     const double chh = shh / n_pca - mh * mh, cvv = svv / n_pca - mv * mv,

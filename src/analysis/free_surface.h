@@ -21,11 +21,11 @@
 namespace drumsim {
 
 struct SurfaceFit {
-  bool ok = false;          // false when fewer than 3 columns survive
-  double slope = 0;         // theta: inclination of the fitted line in the (h, v) plane [rad]
-  double offset = 0;        // rho: signed distance of the line from the drum axis along its
-                            //      upward normal (-sin theta, cos theta) [m]
-  double h_mid = 0;         // horizontal middle of the columns used [m]
+  bool ok = false;               // false when fewer than 3 columns survive
+  double slope = 0;              // theta: inclination of the fitted line in the (h, v) plane [rad]
+  double offset = 0;             // rho: signed distance of the line from the drum axis along its
+                                 //      upward normal (-sin theta, cos theta) [m]
+  double h_mid = 0;              // horizontal middle of the columns used [m]
   double angle_deg = NAN;        // repose angle, profile line fit [deg]
   double angle_pca_deg = NAN;    // diagnostic: principal axis of the bed [deg]
   double angle_chord_deg = NAN;  // diagnostic: end-to-end chord of the profile [deg]
@@ -39,7 +39,7 @@ class FreeSurfaceFitter {
 
  private:
   DrumGeometry drum_;
-  std::vector<double> top_;      // highest tablet top per (column, slice) [m]
+  std::vector<double> top_;  // highest tablet top per (column, slice) [m]
   std::vector<double> col_h_, col_v_, slice_tops_;
 };
 

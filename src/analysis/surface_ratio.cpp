@@ -14,7 +14,8 @@ constexpr double kVisibleEps = 1e-12;
 void perpendicular_basis(const Vec3& d, Vec3& e1, Vec3& e2) {
   // Cross with the coordinate axis least aligned with d.
   const double ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
-  const Vec3 a = (ax <= ay && ax <= az) ? Vec3{1, 0, 0} : (ay <= az ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
+  const Vec3 a =
+      (ax <= ay && ax <= az) ? Vec3{1, 0, 0} : (ay <= az ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
   e1 = normalized(cross(d, a));
   e2 = cross(d, e1);
 }

@@ -122,8 +122,10 @@ double visible_area(const Disk& tablet, const Disk& zone, std::span<const Disk> 
       } else {
         cb = (d * d + c.r * c.r - o.r * o.r) / (2 * d * c.r);
         sb = std::sqrt(std::max(0.0, 1 - cb * cb));
-        if (cb >= 1 || (cb > 0 && sb < kMinHalfWidth)) none = true;
-        else if (cb <= -1 || (cb < 0 && sb < kMinHalfWidth)) all = true;
+        if (cb >= 1 || (cb > 0 && sb < kMinHalfWidth))
+          none = true;
+        else if (cb <= -1 || (cb < 0 && sb < kMinHalfWidth))
+          all = true;
       }
       const bool inside_constraint = s.sense[m] > 0;
       if (none) {

@@ -34,8 +34,8 @@ struct ArcEvent {
 // Scratch buffers, so that repeated calls do not allocate.
 struct VisibleAreaScratch {
   std::vector<Disk> circles;
-  std::vector<int> sense;         // +1 inside constraint, -1 outside constraint (circles)
-  std::vector<ArcEvent> events;   // arc ends on one circle
+  std::vector<int> sense;        // +1 inside constraint, -1 outside constraint (circles)
+  std::vector<ArcEvent> events;  // arc ends on one circle
 };
 
 // Area of tablet ∩ zone minus the union of `occluders` [m^2].

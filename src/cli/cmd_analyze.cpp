@@ -49,87 +49,89 @@ Command add_analyze_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--quiet,-q", a->quiet, "No informational output");
 
-  return {sub, [a]() {
-            const Scene scene = load_scene(a->scene, a->sets);
-            const bool lammps = a->format == "lammps" ||
-                                (a->format == "auto" && looks_like_lammps_dump(a->trajectory));
-            std::string out = a->out;
-            if (out.empty()) {
-              const auto parent = std::filesystem::path(a->trajectory).parent_path();
-              out = (parent.empty() ? std::filesystem::path("analysis") : parent / "analysis")
-                        .string();
-            }
-            ensure_output_dir(out);
+  return {
+      sub, [a]() {
+        const Scene scene = load_scene(a->scene, a->sets);
+        const bool lammps =
+            a->format == "lammps" || (a->format == "auto" && looks_like_lammps_dump(a->trajectory));
+        std::string out = a->out;
+        if (out.empty()) {
+          const auto parent = std::filesystem::path(a->trajectory).parent_path();
+          out = (parent.empty() ? std::filesystem::path("analysis") : parent / "analysis").string();
+        }
+        ensure_output_dir(out);
 
-            CoatingAnalysis engine(scene);
-            std::optional<AtomicFile> alpha_file;
-            if (a->frame_alpha) {
-              alpha_file.emplace(out + "/frame_alpha.csv");
-              alpha_file->write("t,id,alpha\n");
-            }
-            // Frames in the window [.., duration]: one beyond it by more than half a frame
-            // spacing is a later part of the run and is left out.
-            const double duration = scene.simulation.duration;
-            double dt = a->dt, prev_t = NAN;
-            int read = 0, used = 0, after = 0;
-            auto on_frame = [&](const Frame& f) {
-              ++read;
-              FrameView v = f.view();
-              if (lammps) {
-                if (dt <= 0) dt = scene.simulation.dt;
-                if (dt <= 0) dt = resolve_time_step(scene, f.radius, 0.0).dt;
-                v.t = (f.t - static_cast<double>(a->step0)) * dt;
-              }
-              const double spacing = std::isnan(prev_t) ? 0.0 : v.t - prev_t;
-              if (v.t > duration + 0.5 * spacing + 1e-12 * duration) {
-                ++after;
-                return;
-              }
-              try {
-                engine.add_frame(v);
-              } catch (const InputError& e) {
-                throw InputError(a->trajectory + ": " + e.what());
-              }
-              prev_t = v.t;
-              ++used;
-              if (alpha_file) {
-                const double t = canonical_time(v.t);
-                for (int i = 0; i < v.n; ++i)
-                  alpha_file->printf("%.12g,%d,%.9g\n", t, v.id[i], engine.alpha()[i]);
-              }
-            };
-            if (lammps) read_lammps_dump(a->trajectory, on_frame);
-            else read_trajectory_csv(a->trajectory, on_frame);
-            if (used == 0)
-              throw InputError(a->trajectory + ": no frames within the analysis window (t <= " +
-                               std::to_string(duration) + " s)");
+        CoatingAnalysis engine(scene);
+        std::optional<AtomicFile> alpha_file;
+        if (a->frame_alpha) {
+          alpha_file.emplace(out + "/frame_alpha.csv");
+          alpha_file->write("t,id,alpha\n");
+        }
+        // Frames in the window [.., duration]: one beyond it by more than half a frame
+        // spacing is a later part of the run and is left out.
+        const double duration = scene.simulation.duration;
+        double dt = a->dt, prev_t = NAN;
+        int read = 0, used = 0, after = 0;
+        auto on_frame = [&](const Frame& f) {
+          ++read;
+          FrameView v = f.view();
+          if (lammps) {
+            if (dt <= 0) dt = scene.simulation.dt;
+            if (dt <= 0) dt = resolve_time_step(scene, f.radius, 0.0).dt;
+            v.t = (f.t - static_cast<double>(a->step0)) * dt;
+          }
+          const double spacing = std::isnan(prev_t) ? 0.0 : v.t - prev_t;
+          if (v.t > duration + 0.5 * spacing + 1e-12 * duration) {
+            ++after;
+            return;
+          }
+          try {
+            engine.add_frame(v);
+          } catch (const InputError& e) {
+            throw InputError(a->trajectory + ": " + e.what());
+          }
+          prev_t = v.t;
+          ++used;
+          if (alpha_file) {
+            const double t = canonical_time(v.t);
+            for (int i = 0; i < v.n; ++i)
+              alpha_file->printf("%.12g,%d,%.9g\n", t, v.id[i], engine.alpha()[i]);
+          }
+        };
+        if (lammps)
+          read_lammps_dump(a->trajectory, on_frame);
+        else
+          read_trajectory_csv(a->trajectory, on_frame);
+        if (used == 0)
+          throw InputError(a->trajectory + ": no frames within the analysis window (t <= " +
+                           std::to_string(duration) + " s)");
 
-            nlohmann::json summary;
-            summary["scene"] = scene.name;
-            summary["trajectory"] = a->trajectory;
-            summary["format"] = lammps ? "lammps-dump" : "drumsim-csv";
-            if (lammps) summary["dump_dt_s"] = dt, summary["dump_step0"] = a->step0;
-            summary["frames_read"] = read;
-            summary["frames_used"] = used;
-            summary["frames_after_duration"] = after;
-            summary["n_tablets"] = static_cast<int>(engine.ids().size());
-            write_analysis_outputs(engine, out, summary);
-            if (alpha_file) alpha_file->commit();
-            write_file_atomic(out + "/summary.json", summary.dump(2) + "\n");
-            if (!a->quiet) {
-              const double interval = summary["analysis_sample_interval_s"].is_number()
-                                          ? summary["analysis_sample_interval_s"].get<double>()
-                                          : 0.0;
-              if (interval > 1.5 * scene.output.sample_interval)
-                std::fprintf(stderr,
-                             "drumsim: note: frames are %.3g s apart, coarser than "
-                             "output.sample_interval = %.3g s; short passes are missed\n",
-                             interval, scene.output.sample_interval);
-              std::fprintf(stderr, "drumsim: analysed %d frames of %d tablets; wrote %s/summary.json\n",
-                           used, static_cast<int>(engine.ids().size()), out.c_str());
-            }
-            return 0;
-          }};
+        nlohmann::json summary;
+        summary["scene"] = scene.name;
+        summary["trajectory"] = a->trajectory;
+        summary["format"] = lammps ? "lammps-dump" : "drumsim-csv";
+        if (lammps) summary["dump_dt_s"] = dt, summary["dump_step0"] = a->step0;
+        summary["frames_read"] = read;
+        summary["frames_used"] = used;
+        summary["frames_after_duration"] = after;
+        summary["n_tablets"] = static_cast<int>(engine.ids().size());
+        write_analysis_outputs(engine, out, summary);
+        if (alpha_file) alpha_file->commit();
+        write_file_atomic(out + "/summary.json", summary.dump(2) + "\n");
+        if (!a->quiet) {
+          const double interval = summary["analysis_sample_interval_s"].is_number()
+                                      ? summary["analysis_sample_interval_s"].get<double>()
+                                      : 0.0;
+          if (interval > 1.5 * scene.output.sample_interval)
+            std::fprintf(stderr,
+                         "drumsim: note: frames are %.3g s apart, coarser than "
+                         "output.sample_interval = %.3g s; short passes are missed\n",
+                         interval, scene.output.sample_interval);
+          std::fprintf(stderr, "drumsim: analysed %d frames of %d tablets; wrote %s/summary.json\n",
+                       used, static_cast<int>(engine.ids().size()), out.c_str());
+        }
+        return 0;
+      }};
 }
 
 }  // namespace drumsim

@@ -72,8 +72,9 @@ class AnalysisObserver final : public RunObserver {
     write_analysis_outputs(engine_, dir, summary);
     // Shares of the rotation phase: of its wall time, and of the process CPU time.
     const double wall = summary.value("wall_s", 0.0);
-    if (wall > 0) summary["analysis_share_of_run"] = summary["analysis_wall_s"].get<double>() / wall;
-    if (cpu > 0) summary["analysis_cpu_share_of_run"] = summary["analysis_cpu_s"].get<double>() / cpu;
+    const double busy_wall = summary["analysis_wall_s"], busy_cpu = summary["analysis_cpu_s"];
+    if (wall > 0) summary["analysis_share_of_run"] = busy_wall / wall;
+    if (cpu > 0) summary["analysis_cpu_share_of_run"] = busy_cpu / cpu;
   }
 
  private:

@@ -86,12 +86,14 @@ Columns map_columns(const std::vector<std::string_view>& names, const DumpReader
   };
   c.id = find("id");
   if (c.id < 0) r.fail("ITEM: ATOMS has no 'id' column");
-  const char* sets[][3] = {{"x", "y", "z"}, {"xu", "yu", "zu"}, {"xs", "ys", "zs"},
-                           {"xsu", "ysu", "zsu"}};
+  const char* sets[][3] = {
+      {"x", "y", "z"}, {"xu", "yu", "zu"}, {"xs", "ys", "zs"}, {"xsu", "ysu", "zsu"}};
   for (int s = 0; s < 4 && c.pos[0] < 0; ++s) {
     for (int d = 0; d < 3; ++d) c.pos[d] = find(sets[s][d]);
-    if (c.pos[0] < 0 || c.pos[1] < 0 || c.pos[2] < 0) c.pos[0] = c.pos[1] = c.pos[2] = -1;
-    else c.scaled = s >= 2;
+    if (c.pos[0] < 0 || c.pos[1] < 0 || c.pos[2] < 0)
+      c.pos[0] = c.pos[1] = c.pos[2] = -1;
+    else
+      c.scaled = s >= 2;
   }
   if (c.pos[0] < 0) r.fail("ITEM: ATOMS has no position columns (x y z, xu yu zu or xs ys zs)");
   c.radius = find("radius");
@@ -110,7 +112,8 @@ void sort_by_id(Frame& f, const DumpReader& r) {
   const std::size_t n = f.id.size();
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return f.id[a] < f.id[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return f.id[a] < f.id[b]; });
   for (std::size_t k = 1; k < n; ++k)
     if (f.id[order[k]] == f.id[order[k - 1]])
       r.fail("snapshot at TIMESTEP " + std::to_string(static_cast<long long>(f.t)) +

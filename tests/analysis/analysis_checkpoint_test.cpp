@@ -39,10 +39,14 @@ int wait_exit(pid_t pid) {
 }
 
 std::vector<std::string> run_args(const fs::path& out) {
-  return {"run", std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml", "--out",
-          out.string(), "--set", "tablets.count=150", "--set", "simulation.settle=0.2",
-          "--set", "simulation.duration=3.0", "--set", "output.checkpoint_interval=0.05",
-          "--set", "output.trajectory_interval=0", "--quiet"};
+  return {"run",    std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
+          "--out",  out.string(),
+          "--set",  "tablets.count=150",
+          "--set",  "simulation.settle=0.2",
+          "--set",  "simulation.duration=3.0",
+          "--set",  "output.checkpoint_interval=0.05",
+          "--set",  "output.trajectory_interval=0",
+          "--quiet"};
 }
 
 std::string slurp(const fs::path& p) {
@@ -59,8 +63,10 @@ void signal_after_second_checkpoint(pid_t pid, const fs::path& dir, int sig) {
     std::error_code ec;
     const auto t = fs::last_write_time(dir / "checkpoint.bin", ec);
     if (!ec) {
-      if (!seen) first = t, seen = true;
-      else if (t != first) break;
+      if (!seen)
+        first = t, seen = true;
+      else if (t != first)
+        break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }

@@ -61,11 +61,11 @@ struct TempDir {
 
 void check_run_statistics(const fs::path& dir) {
   const nlohmann::json s = load_json(dir / "run/summary.json");
-  for (const char* k : {"repose_angle_deg", "steady_after_s", "surface_time_mean_s",
-                        "surface_time_std_s", "circulation_time_mean_s",
-                        "tablets_with_2plus_events", "cov", "cov_exponent", "time_to_cov_10pct_s",
-                        "time_to_cov_5pct_s", "fraction_never_sprayed", "spray_center",
-                        "spray_direction"})
+  for (const char* k :
+       {"repose_angle_deg", "steady_after_s", "surface_time_mean_s", "surface_time_std_s",
+        "circulation_time_mean_s", "tablets_with_2plus_events", "cov", "cov_exponent",
+        "time_to_cov_10pct_s", "time_to_cov_5pct_s", "fraction_never_sprayed", "spray_center",
+        "spray_direction"})
     EXPECT_TRUE(s.contains(k)) << k;
   const int n = s["n_tablets"];
   EXPECT_GT(n, 300);
@@ -138,15 +138,16 @@ void check_dump_equals_online(const fs::path& dir) {
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
     const long long step = std::llround(std::stod(f[0]) / dt);
     char row[256];
-    std::snprintf(row, sizeof row, "1 %s %s %s %.17g %s", f[4].c_str(), f[1].c_str(),
-                  f[2].c_str(), 2 * std::stod(f[11]), f[3].c_str());
+    std::snprintf(row, sizeof row, "1 %s %s %s %.17g %s", f[4].c_str(), f[1].c_str(), f[2].c_str(),
+                  2 * std::stod(f[11]), f[3].c_str());
     frames[step].push_back(row);
   }
   std::mt19937 rng(1);
   for (auto& [step, rows] : frames) {
     std::shuffle(rows.begin(), rows.end(), rng);
-    dump << "ITEM: TIMESTEP\n" << step << "\nITEM: NUMBER OF ATOMS\n" << rows.size()
-         << "\nITEM: BOX BOUNDS ff ff ff\n-0.03 0.03\n-0.03 0.03\n-0.015 0.015\n"
+    dump << "ITEM: TIMESTEP\n"
+         << step << "\nITEM: NUMBER OF ATOMS\n"
+         << rows.size() << "\nITEM: BOX BOUNDS ff ff ff\n-0.03 0.03\n-0.03 0.03\n-0.015 0.015\n"
          << "ITEM: ATOMS type z id x diameter y\n";
     for (const auto& r : rows) dump << r << "\n";
   }
@@ -154,8 +155,8 @@ void check_dump_equals_online(const fs::path& dir) {
   char dt_arg[64];
   std::snprintf(dt_arg, sizeof dt_arg, " --dt %.17g", dt);
   const fs::path out = dir / "dump";
-  ASSERT_EQ(run(kBinary + " analyze " + (dir / "run.dump").string() + " --scene " + kScene +
-                    kSets + dt_arg + " --quiet --out " + out.string(),
+  ASSERT_EQ(run(kBinary + " analyze " + (dir / "run.dump").string() + " --scene " + kScene + kSets +
+                    dt_arg + " --quiet --out " + out.string(),
                 dir / "dump.err"),
             0)
       << slurp(dir / "dump.err");

@@ -100,7 +100,8 @@ TEST(Events, PopulationStatisticsOverTablets) {
 
 TEST(PowerLaw, RecoversExponentAndTargetTimes) {
   std::vector<double> x, y;
-  for (int k = 1; k <= 5000; ++k) x.push_back(k * 0.002), y.push_back(2 * std::pow(k * 0.002, -0.5));
+  for (int k = 1; k <= 5000; ++k)
+    x.push_back(k * 0.002), y.push_back(2 * std::pow(k * 0.002, -0.5));
   const PowerLawFit f = fit_power_law(x, y, 2.0, 10.0);
   ASSERT_TRUE(f.ok);
   EXPECT_NEAR(f.exponent, -0.5, 1e-12);

@@ -71,8 +71,8 @@ TEST(LammpsDump, AnyColumnOrderDiameterAndIdSort) {
   const Frame& a = frames[0];
   EXPECT_EQ(a.t, 100.0);  // TIMESTEP, a step count
   EXPECT_EQ(a.id, (std::vector<int>{2, 5, 7}));
-  EXPECT_EQ(a.pos, (std::vector<double>{0.004, 0.005, 0.006, 0.007, 0.008, 0.009, 0.001, 0.002,
-                                        0.003}));
+  EXPECT_EQ(a.pos,
+            (std::vector<double>{0.004, 0.005, 0.006, 0.007, 0.008, 0.009, 0.001, 0.002, 0.003}));
   EXPECT_EQ(a.radius, (std::vector<double>{0.002, 0.0015, 0.002}));
   EXPECT_EQ(a.vel, (std::vector<double>{4, 5, 6, 7, 8, 9, 1, 2, 3}));
   EXPECT_TRUE(a.omega.empty());
@@ -93,24 +93,24 @@ TEST(LammpsDump, ScaledCoordinatesUseTheBox) {
 }
 
 TEST(LammpsDump, ErrorsNameFileAndLine) {
-  const std::string no_radius = write_temp(
-      "noradius.dump",
-      "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: ATOMS id x y z\n1 0 0 0\n");
+  const std::string no_radius =
+      write_temp("noradius.dump",
+                 "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: ATOMS id x y z\n1 0 0 0\n");
   expect_error(no_radius, "noradius.dump:5", "neither a 'radius' nor a 'diameter'");
-  const std::string bad_number = write_temp(
-      "badnum.dump",
-      "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: ATOMS id x y z radius\n"
-      "1 0 0 0 0.002\n2 0 zero 0 0.002\n");
+  const std::string bad_number =
+      write_temp("badnum.dump",
+                 "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: ATOMS id x y z radius\n"
+                 "1 0 0 0 0.002\n2 0 zero 0 0.002\n");
   expect_error(bad_number, "badnum.dump:7", "'zero' is not a number");
-  const std::string truncated = write_temp(
-      "short.dump",
-      "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n3\nITEM: ATOMS id x y z radius\n"
-      "1 0 0 0 0.002\n");
+  const std::string truncated =
+      write_temp("short.dump",
+                 "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n3\nITEM: ATOMS id x y z radius\n"
+                 "1 0 0 0 0.002\n");
   expect_error(truncated, "short.dump:6", "file ends");
-  const std::string dup = write_temp(
-      "dup.dump",
-      "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: ATOMS id x y z radius\n"
-      "1 0 0 0 0.002\n1 1 0 0 0.002\n");
+  const std::string dup =
+      write_temp("dup.dump",
+                 "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: ATOMS id x y z radius\n"
+                 "1 0 0 0 0.002\n1 1 0 0 0.002\n");
   expect_error(dup, "dup.dump:7", "duplicate atom id 1");
   expect_error(write_temp("csv.dump", "t,id,x\n"), "csv.dump:1", "expected 'ITEM: TIMESTEP'");
   expect_error(testing::TempDir() + "drumsim_missing.dump", "drumsim_missing.dump", "cannot open");

@@ -90,9 +90,9 @@ TEST(SurfaceRatio, PartialOcclusionMatchesLens) {
     perpendicular_basis(z.direction, e1, e2);
     for (double sep : {0.0005, 0.002, 0.0039}) {
       Tablets t;
-      t.add(z.direction * 0.010, r);                  // behind
-      t.add(z.direction * 0.006 + e1 * sep, r);       // in front, shifted sideways by sep
-      t.add(z.direction * 0.020 + e2 * 0.0045, r);    // behind both, not overlapping the first
+      t.add(z.direction * 0.010, r);                // behind
+      t.add(z.direction * 0.006 + e1 * sep, r);     // in front, shifted sideways by sep
+      t.add(z.direction * 0.020 + e2 * 0.0045, r);  // behind both, not overlapping the first
       const auto a = alphas(t, z);
       EXPECT_NEAR(a[0], 1 - lens_area(r, r, sep) / (kPi * r * r), kExactTol) << sep;
       EXPECT_EQ(a[1], 1.0);
