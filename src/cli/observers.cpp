@@ -88,7 +88,10 @@ class AnalysisObserver final : public RunObserver {
 ObserverSet make_observers(const Scene& scene, const Model&, const std::string& dir,
                            const JobOptions&, bool resuming) {
   ObserverSet set;
-  set.add(std::make_unique<AnalysisObserver>(scene));
+  auto analysis = std::make_unique<AnalysisObserver>(scene);
+  // What a frame renderer colours by: current alpha and surface time, indexed like the State.
+  [[maybe_unused]] const CoatingAnalysis* coating = &analysis->engine();
+  set.add(std::move(analysis));
   if (scene.output.trajectory_interval > 0)
     set.add(std::make_unique<TrajectoryObserver>(dir, scene.output.trajectory_interval,
                                                  scene.output.trajectory_precision, resuming));
