@@ -13,5 +13,8 @@ using Command = std::pair<CLI::App*, Action>;
 
 Command add_run_command(CLI::App& app);
 Command add_schema_command(CLI::App& app);
+#ifdef DRUMSIM_HAVE_RENDER
+Command add_render_command(CLI::App& app);
+#endif
 
 }  // namespace drumsim
