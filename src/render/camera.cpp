@@ -92,11 +92,11 @@ Camera make_camera(RenderCamera kind, const DrumGeometry& drum, const SprayZoneV
     }
     case RenderCamera::kOblique: {
       const double vfov = 36.0 * M_PI / 180.0;
-      const Vec3 target{0.08 * R, -0.18 * R, -0.1 * L2};
-      const Vec3 dir = normalized(Vec3{-0.42, 0.55, 1.0});
+      const Vec3 target{0.0, -0.05 * R, -0.15 * L2};
+      const Vec3 dir = normalized(Vec3{-0.40, 0.50, 1.0});
       // Far enough that the bounding sphere fits the narrower field of view.
       const double half = std::min(vfov / 2, std::atan(std::tan(vfov / 2) * aspect));
-      const double dist = 0.92 * bound / std::sin(half);
+      const double dist = 1.08 * bound / std::sin(half);
       frame_view(c, target + dir * dist, target, {0, 1, 0});
       c.proj = perspective(vfov, aspect, std::max(dist - 1.5 * bound, 0.05 * dist),
                            dist + 1.5 * bound);

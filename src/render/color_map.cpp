@@ -68,7 +68,7 @@ Rgb8 id_color(int id) {
 }
 
 Rgb8 sequential_map(double t) {
-  static constexpr Stop kStops[] = {{0.00, 0.16, 0.09, 0.38}, {0.25, 0.17, 0.33, 0.66},
+  static constexpr Stop kStops[] = {{0.00, 0.27, 0.17, 0.55}, {0.25, 0.20, 0.38, 0.72},
                                     {0.50, 0.11, 0.60, 0.64}, {0.75, 0.48, 0.80, 0.33},
                                     {1.00, 0.99, 0.89, 0.16}};
   return piecewise(kStops, t);

@@ -78,6 +78,16 @@ Mesh annulus_mesh(double inner, int n) {
   return m;
 }
 
+Mesh tube_mesh(int n) {
+  Mesh m;
+  for (int k = 0; k < n; ++k) {
+    const Vec3 d0{std::cos(angle(k, n)), std::sin(angle(k, n)), 0};
+    const Vec3 d1{std::cos(angle(k + 1, n)), std::sin(angle(k + 1, n)), 0};
+    quad(m, {d0, d0}, {d1, d1}, {d1 + Vec3{0, 0, 1}, d1}, {d0 + Vec3{0, 0, 1}, d0});
+  }
+  return m;
+}
+
 Mesh arrow_mesh(double shaft, double head, double head_r, int n) {
   Mesh m;
   const double zh = 1 - head;

@@ -20,6 +20,8 @@ Mesh disk_mesh(double radius, double z, double normal_z, int segments);
 Mesh torus_mesh(double ring, double tube, double z, int segments, int tube_segments);
 // Annulus r in [inner, 1] in the plane z = 0, normal +z (unit size, placed by a model matrix).
 Mesh annulus_mesh(double inner, int segments);
+// Open tube of unit radius along +z from z = 0 to z = 1, normals outward (unit size).
+Mesh tube_mesh(int segments);
 // Arrow along +z from z = 0 to z = 1: shaft radius `shaft`, head of length `head` and radius
 // `head_radius` ending at z = 1 (unit size, placed by a model matrix).
 Mesh arrow_mesh(double shaft, double head, double head_radius, int segments);

@@ -3,6 +3,7 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -21,7 +22,7 @@ constexpr float kWallColor[4] = {0.50f, 0.53f, 0.58f, 1.0f};
 constexpr float kEndWallColor[4] = {0.27f, 0.29f, 0.33f, 1.0f};
 constexpr float kRimColor[4] = {0.78f, 0.80f, 0.84f, 1.0f};
 constexpr float kSprayColor[3] = {0.30f, 0.60f, 0.98f};
-constexpr float kSprayDiskAlpha = 0.22f, kSprayRimAlpha = 0.85f, kSprayArrowAlpha = 0.75f;
+constexpr float kSprayBeamAlpha = 0.10f, kSprayDiskAlpha = 0.22f, kSprayRimAlpha = 0.85f, kSprayArrowAlpha = 0.75f;
 
 // A mesh uploaded to a VAO.
 struct GpuMesh {
@@ -83,10 +84,12 @@ struct Renderer::Impl {
   GLuint sphere_prog = 0, surface_prog = 0;
   GLuint quad_vao = 0, quad_vbo = 0, inst_vbo = 0;
   GpuMesh wall, back_wall, front_wall, rim_back, rim_front;  // drum, rebuilt on change
-  GpuMesh spray_disk, spray_rim, spray_arrow;                 // unit size
+  GpuMesh spray_disk, spray_rim, spray_arrow, spray_beam;                // unit size
   DrumGeometry drum_built;
   bool drum_valid = false;
   std::vector<float> colors, instances;
+  std::vector<int> order;
+  std::vector<double> depth;
 
   Impl(int w, int h, int samples) : gl(w, h, samples) {
     sphere_prog = build_sphere_program();
@@ -112,11 +115,12 @@ struct Renderer::Impl {
     spray_disk.upload(disk_mesh(1.0, 0.0, 1.0, 96));
     spray_rim.upload(annulus_mesh(0.93, 128));
     spray_arrow.upload(arrow_mesh(0.02, 0.22, 0.07, 24));
+    spray_beam.upload(tube_mesh(64));
   }
 
   ~Impl() {
     for (GpuMesh* m : {&wall, &back_wall, &front_wall, &rim_back, &rim_front, &spray_disk,
-                       &spray_rim, &spray_arrow})
+                       &spray_rim, &spray_arrow, &spray_beam})
       m->release();
     glDeleteBuffers(1, &quad_vbo);
     glDeleteBuffers(1, &inst_vbo);
@@ -176,10 +180,20 @@ struct Renderer::Impl {
   void draw_tablets(const RenderInput& in, const RenderSettings& s, const Camera& cam) {
     const FrameView& f = in.frame;
     if (f.n == 0) return;
+    // Front to back, so early depth tests reject most hidden fragments (ties keep index order).
+    order.resize(f.n);
+    depth.resize(f.n);
+    for (int i = 0; i < f.n; ++i) {
+      order[i] = i;
+      depth[i] = dot(Vec3::load(&f.pos[3 * i]) - cam.eye, cam.forward);
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return depth[a] < depth[b]; });
     instances.resize(7 * static_cast<std::size_t>(f.n));
     double mean_r = 0;
-    for (int i = 0; i < f.n; ++i) {
-      float* o = &instances[7 * static_cast<std::size_t>(i)];
+    for (int k = 0; k < f.n; ++k) {
+      const int i = order[k];
+      float* o = &instances[7 * static_cast<std::size_t>(k)];
       for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(f.pos[3 * i + k]);
       o[3] = static_cast<float>(f.radius[i]);
       for (int k = 0; k < 3; ++k) o[4 + k] = colors[3 * i + k];
@@ -226,13 +240,20 @@ struct Renderer::Impl {
     glEnable(GL_BLEND);
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     glDepthMask(GL_FALSE);
+    // The spray as a faint column of the circle's diameter from the nozzle side down to the
+    // bed, then the circle itself and its rim.
+    const double len = 0.6 * (in.drum.radius > 0 ? in.drum.radius : 4 * radius);
+    if (s.camera != RenderCamera::kNozzle) {
+      Mat4 beam = placed(in.spray.center - d * len, d, radius);
+      for (int k = 0; k < 3; ++k) beam(k, 2) *= len / radius;  // stretch along the axis
+      draw_surface(spray_beam, beam, kSprayColor, kSprayBeamAlpha, false);
+    }
     const Mat4 disk = placed(in.spray.center, d, radius);
     draw_surface(spray_disk, disk, kSprayColor, kSprayDiskAlpha, false);
     draw_surface(spray_rim, disk, kSprayColor, kSprayRimAlpha, false);
     glDepthMask(GL_TRUE);
     // The arrow: from the nozzle side down to the circle (seen end-on from the nozzle: left out).
     if (s.camera != RenderCamera::kNozzle) {
-      const double len = 0.6 * (in.drum.radius > 0 ? in.drum.radius : 4 * radius);
       draw_surface(spray_arrow, placed(in.spray.center - d * len, d, len), kSprayColor,
                    kSprayArrowAlpha, true);
     }

@@ -12,14 +12,14 @@ namespace {
 
 // Shared lighting, in view space (v = direction to the eye).
 constexpr const char* kLighting = R"(
-vec3 shade(vec3 base, vec3 n, vec3 v, float spec_amount) {
+vec3 shade(vec3 base, vec3 n, vec3 v, float spec_amount, float ambient) {
   const vec3 key = normalize(vec3(-0.45, 0.65, 0.62));
   const vec3 fill = normalize(vec3(0.6, -0.2, 0.75));
   float kd = max(dot(n, key), 0.0);
   float fd = max(dot(n, fill), 0.0);
   vec3 h = normalize(key + v);
   float sp = pow(max(dot(n, h), 0.0), 48.0) * spec_amount;
-  vec3 c = base * (0.22 + 0.70 * kd + 0.18 * fd) + vec3(sp);
+  vec3 c = base * (ambient + 0.70 * kd + 0.18 * fd) + vec3(sp);
   return min(c, vec3(1.0));
 }
 )";
@@ -39,18 +39,28 @@ flat out vec3 v_color;
 void main() {
   vec3 c = (view * vec4(center_radius.xyz, 1.0)).xyz;
   float r = center_radius.w;
-  // Half-size of a quad in the plane z = c.z that holds the sphere's silhouette: r in an
-  // orthographic view; the silhouette cone's cross-section (with room for off-axis stretch) in
-  // a perspective one. One pixel more for the smoothed edge.
-  float s = r;
-  float px = pixel;
-  if (!ortho) {
-    float d = max(length(c), 1.001 * r);
-    s = 1.35 * r * d / sqrt(d * d - r * r);
-    px = pixel * max(-c.z, 0.0);
+  // The quad lies at the sphere's front (z = c.z + r), so its depth is never behind the true
+  // depth: the fragment shader only pushes depth back, and conservative depth keeps the early
+  // depth test. It bounds the silhouette exactly (plus 1.5 pixels for the smoothed edge): r in
+  // an orthographic view; in a perspective one the tangent lines from the eye, per axis.
+  float zf = c.z + r;
+  if (ortho) {
+    vec2 s = vec2(r + 1.5 * pixel);
+    v_pos = vec3(c.xy + corner * s, zf);
+  } else {
+    float b = max(-c.z, 1.001 * r);  // depth of the centre
+    float den = b * b - r * r;
+    vec2 lo, hi;
+    for (int k = 0; k < 2; ++k) {
+      float a = c[k];
+      float root = r * sqrt(max(a * a + den, 0.0));
+      lo[k] = (a * b - root) / den;  // tangent slopes x / depth
+      hi[k] = (a * b + root) / den;
+    }
+    vec2 m = mix(lo, hi, corner * 0.5 + 0.5) + corner * 1.5 * pixel;
+    float depth = max(-zf, 1e-6);
+    v_pos = vec3(m * depth, -depth);
   }
-  s += 1.5 * px;
-  v_pos = c + vec3(corner * s, 0.0);
   v_center = c;
   v_radius = r;
   v_color = color;
@@ -59,6 +69,8 @@ void main() {
 )";
 
 constexpr const char* kSphereFragment = R"(#version 330 core
+#extension GL_ARB_conservative_depth : enable
+layout(depth_greater) out float gl_FragDepth;
 in vec3 v_pos;
 flat in vec3 v_center;
 flat in float v_radius;
@@ -101,7 +113,7 @@ void main() {
     float w = inside * step(along, spray_depth) * clamp(facing * 2.0, 0.0, 1.0);
     base = mix(base, spray_color, 0.55 * w);
   }
-  frag = vec4(shade(base, n, -rd, 0.35), coverage);
+  frag = vec4(shade(base, n, -rd, 0.35, 0.22), coverage);
 }
 )";
 
@@ -133,7 +145,7 @@ void main() {
   vec3 n = normalize(v_normal);
   vec3 v = ortho ? vec3(0.0, 0.0, 1.0) : normalize(-v_pos);
   if (!gl_FrontFacing) n = -n;
-  frag = vec4(lit ? shade(color.rgb, n, v, 0.12) : color.rgb, color.a);
+  frag = vec4(lit ? shade(color.rgb, n, v, 0.12, 0.45) : color.rgb, color.a);
 }
 )";
 
