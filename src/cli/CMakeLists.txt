@@ -1,6 +1,7 @@
 add_library(drumsim_job job.cpp observers.cpp)
 target_link_libraries(drumsim_job PUBLIC drumsim_sim drumsim_analysis)
 if(TARGET drumsim_render)
+  target_sources(drumsim_job PRIVATE frame_observer.cpp)
   target_link_libraries(drumsim_job PUBLIC drumsim_render)
   target_compile_definitions(drumsim_job PUBLIC DRUMSIM_HAVE_RENDER)
 endif()

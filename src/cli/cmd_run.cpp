@@ -7,6 +7,9 @@
 #include "cli/job.h"
 #include "core/error.h"
 #include "io/scene_io.h"
+#ifdef DRUMSIM_HAVE_RENDER
+#include "cli/frame_observer.h"
+#endif
 
 namespace drumsim {
 namespace {
@@ -20,6 +23,7 @@ Command add_run_command(CLI::App& app) {
     int threads = 1;
     std::vector<std::string> sets;
     bool quiet = false;
+    bool video = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand("run", "Run a scene: settle, rotate, analyse, write outputs");
@@ -34,6 +38,10 @@ Command add_run_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--set", a->sets, "Override a scene key: key.path=value (repeatable)");
   sub->add_flag("--quiet,-q", a->quiet, "No progress or informational output");
+#ifdef DRUMSIM_HAVE_RENDER
+  sub->add_flag("--video", a->video,
+                "Also DIR/frames.mp4 from the PNG frames (needs ffmpeg, output.frame_interval > 0)");
+#endif
   return {sub, [a]() {
             if (a->scene.empty() && a->resume.empty())
               throw InputError("run: give a SCENE file or --resume DIR");
@@ -42,6 +50,7 @@ Command add_run_command(CLI::App& app) {
             JobOptions o;
             o.threads = a->threads;
             o.quiet = a->quiet;
+            o.video = a->video;
             o.stop = &g_stop;
             Scene scene;
             Prepared p;
@@ -54,6 +63,9 @@ Command add_run_command(CLI::App& app) {
               o.backend = a->backend;
               o.out_dir = a->out.empty() ? "runs/" + scene.name : a->out;
             }
+#ifdef DRUMSIM_HAVE_RENDER
+            if (a->video) check_video_request(scene);
+#endif
             std::signal(SIGINT, on_signal);
             std::signal(SIGTERM, on_signal);
             if (a->resume.empty()) p = prepare_with_progress(scene, true, a->quiet);

@@ -19,6 +19,7 @@ struct JobOptions {
   bool progress = true;
   bool quiet = false;    // no informational lines on stderr
   bool frames = true;    // PNG frames/snapshot when the renderer is built
+  bool video = false;    // also an MP4 of the frames through ffmpeg (needs frame_interval > 0)
   const std::atomic<bool>* stop = nullptr;
 };
 

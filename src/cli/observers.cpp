@@ -4,6 +4,9 @@
 
 #include "io/atomic_file.h"
 #include "io/tablet_csv.h"
+#ifdef DRUMSIM_HAVE_RENDER
+#include "cli/frame_observer.h"
+#endif
 
 namespace drumsim {
 namespace {
@@ -52,11 +55,15 @@ class TrajectoryObserver final : public RunObserver {
 }  // namespace
 
 ObserverSet make_observers(const Scene& scene, const Model&, const std::string& dir,
-                           const JobOptions&, bool resuming) {
+                           const JobOptions& options, bool resuming) {
   ObserverSet set;
   if (scene.output.trajectory_interval > 0)
     set.add(std::make_unique<TrajectoryObserver>(dir, scene.output.trajectory_interval,
                                                  scene.output.trajectory_precision, resuming));
+#ifdef DRUMSIM_HAVE_RENDER
+  // Frames and the final snapshot; added after the analysis so it colours from this step.
+  if (options.frames) set.add(make_frame_observer(scene, dir, options));
+#endif
   return set;
 }
 
