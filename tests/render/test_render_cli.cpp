@@ -1,0 +1,142 @@
+// `drumsim render` and the frames of `drumsim run`, end to end on tiny hand-written runs.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "render/png_writer.h"
+#include "render/video.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+Result drumsim(const std::string& args) {
+  // No display: the renderer must not need one.
+  const std::string cmd = "env -u DISPLAY " + std::string(DRUMSIM_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("drumsim_render_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+// A saved run: a scene and three frames of five tablets at the bottom of the drum.
+fs::path fake_run(const std::string& name) {
+  const fs::path d = scratch(name);
+  write(d / "scene.resolved.toml", "[tablets]\ncount = 5\n[render]\nwidth = 96\nheight = 72\n");
+  std::string csv = "t,id,x,y,z,vx,vy,vz,wx,wy,wz,r\n";
+  for (double t : {0.0, 0.05, 0.1})
+    for (int i = 0; i < 5; ++i)
+      csv += std::to_string(t) + "," + std::to_string(i) + "," + std::to_string(-0.01 + 0.005 * i) +
+             ",-0.026,0,0.1,0,0,0,0,0,0.002\n";
+  write(d / "trajectory.csv", csv);
+  return d;
+}
+
+TEST(RenderCli, SnapshotOfTheLastFrameWithTheSceneSize) {
+  const fs::path d = fake_run("snap");
+  const Result r = drumsim("render " + d.string() + " --color speed --out " + (d / "x.png").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("t = 0.100 s"), std::string::npos) << r.output;
+  const drumsim::Image img = drumsim::read_png((d / "x.png").string());
+  EXPECT_EQ(img.width, 96);
+  EXPECT_EQ(img.height, 72);
+}
+
+TEST(RenderCli, TimeSizeCameraAndDefaultName) {
+  const fs::path d = fake_run("time");
+  const Result r = drumsim("render " + (d / "trajectory.csv").string() +
+                           " --time 0.04 --camera oblique --color id --size 64x48");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const fs::path out = d / "render_oblique_id_t0.05.png";
+  ASSERT_TRUE(fs::exists(out)) << r.output;
+  EXPECT_EQ(drumsim::read_png(out.string()).width, 64);
+}
+
+TEST(RenderCli, AllFramesIntoADirectory) {
+  const fs::path d = fake_run("all");
+  const Result r = drumsim("render " + d.string() + " --all --camera nozzle --out " +
+                           (d / "seq").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"frame_000000.png", "frame_000001.png", "frame_000002.png"})
+    EXPECT_TRUE(fs::exists(d / "seq" / f)) << f;
+  EXPECT_FALSE(fs::exists(d / "seq" / "frame_000003.png"));
+  EXPECT_NE(r.output.find("frames/s"), std::string::npos);
+}
+
+TEST(RenderCli, BadInputsExitTwo) {
+  const fs::path d = fake_run("bad");
+  EXPECT_EQ(drumsim("render " + d.string() + " --camera sideways").code, 2);
+  EXPECT_EQ(drumsim("render " + d.string() + " --size 12").code, 2);
+  EXPECT_EQ(drumsim("render " + (d / "none.csv").string()).code, 2);
+  EXPECT_EQ(drumsim("render " + d.string() + " --video").code, 2);  // needs --all
+  fs::remove(d / "scene.resolved.toml");
+  const Result r = drumsim("render " + d.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--scene"), std::string::npos) << r.output;
+}
+
+TEST(RenderCli, VideoWithoutFfmpegSaysSo) {
+  if (!drumsim::find_ffmpeg().empty()) GTEST_SKIP() << "ffmpeg is installed";
+  const fs::path d = fake_run("video");
+  const Result r = drumsim("render " + d.string() + " --all --video");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("ffmpeg"), std::string::npos) << r.output;
+}
+
+TEST(RunFrames, FramesAtTheIntervalAndAFinalSnapshot) {
+  const fs::path d = scratch("run");
+  std::string csv = "id,x,y,z,vx,vy,vz,wx,wy,wz,r\n";
+  // Six tablets just clear of the drum wall (R = 30 mm), in a row along the axis.
+  for (int i = 0; i < 6; ++i)
+    csv += std::to_string(i) + ",0,-0.0279," + std::to_string(-0.0125 + 0.005 * i) +
+           ",0,0,0,0,0,0,0.002\n";
+  write(d / "t.csv", csv);
+  write(d / "s.toml",
+        "[tablets]\ninitial = \"" + (d / "t.csv").string() +
+            "\"\n[simulation]\nduration = 0.01\n[output]\nframe_interval = 0.005\n"
+            "trajectory_interval = 0\n[render]\nwidth = 80\nheight = 60\ncamera = \"oblique\"\n");
+  const Result r = drumsim("run " + (d / "s.toml").string() + " --out " + (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "out" / "frames" / "frame_000000.png"));
+  EXPECT_TRUE(fs::exists(d / "out" / "frames" / "frame_000001.png"));
+  EXPECT_TRUE(fs::exists(d / "out" / "final.png"));
+  EXPECT_EQ(drumsim::read_png((d / "out" / "final.png").string()).width, 80);
+  // The scene's default colour needs the analysis: said once, and id used instead.
+  EXPECT_NE(r.output.find("using 'id'"), std::string::npos) << r.output;
+}
+
+TEST(RunFrames, NoFrameIntervalStillWritesTheFinalSnapshot) {
+  const fs::path d = scratch("final");
+  write(d / "t.csv", "id,x,y,z,vx,vy,vz,wx,wy,wz,r\n0,0,-0.0279,0,0,0,0,0,0,0,0.002\n");
+  write(d / "s.toml", "[tablets]\ninitial = \"" + (d / "t.csv").string() +
+                          "\"\n[simulation]\nduration = 0.002\n[render]\nwidth = 40\nheight = 30\n");
+  const Result r = drumsim("run " + (d / "s.toml").string() + " -q --out " + (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "out" / "final.png"));
+  EXPECT_FALSE(fs::exists(d / "out" / "frames"));
+  EXPECT_EQ(drumsim("run " + (d / "s.toml").string() + " -q --video --out " + (d / "v").string()).code, 2);
+}
+
+}  // namespace
