@@ -6,7 +6,6 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <string_view>
 #include <vector>
 
 #include "core/error.h"
@@ -14,17 +13,18 @@
 namespace drumsim {
 
 std::string find_ffmpeg() {
-  const char* path = std::getenv("PATH");
-  std::string_view rest = path ? path : "/usr/bin:/bin";
-  while (true) {
-    const auto colon = rest.find(':');
-    std::string dir(rest.substr(0, colon));
-    if (dir.empty()) dir = ".";
-    const std::string candidate = dir + "/ffmpeg";
+  const char* env = std::getenv("PATH");
+  const std::string path = env ? env : "/usr/bin:/bin";
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    std::size_t end = path.find(':', start);
+    if (end == std::string::npos) end = path.size();
+    std::string candidate = end > start ? path.substr(start, end - start) : std::string(".");
+    candidate.append("/ffmpeg");
     if (access(candidate.c_str(), X_OK) == 0) return candidate;
-    if (colon == std::string_view::npos) return "";
-    rest.remove_prefix(colon + 1);
+    start = end + 1;
   }
+  return "";
 }
 
 void encode_video(const std::string& pattern, double fps, const std::string& out,

@@ -21,9 +21,10 @@ struct Result {
   std::string output;
 };
 
-Result drumsim(const std::string& args) {
+Result drumsim(const std::string& args, const std::string& env = "") {
   // No display: the renderer must not need one.
-  const std::string cmd = "env -u DISPLAY " + std::string(DRUMSIM_BINARY) + " " + args + " 2>&1";
+  const std::string cmd =
+      "env -u DISPLAY " + env + " " + std::string(DRUMSIM_BINARY) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf;
@@ -103,6 +104,25 @@ TEST(RenderCli, VideoWithoutFfmpegSaysSo) {
   const Result r = drumsim("render " + d.string() + " --all --video");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("ffmpeg"), std::string::npos) << r.output;
+}
+
+TEST(RenderCli, VideoGoesThroughTheFfmpegCommand) {
+  // A stand-in ffmpeg that records its arguments and writes its output file.
+  const fs::path d = fake_run("fakeffmpeg");
+  fs::create_directories(d / "bin");
+  write(d / "bin" / "ffmpeg",
+        "#!/bin/sh\necho \"$@\" > \"" + (d / "args.txt").string() +
+            "\"\nfor a; do last=$a; done\necho fake > \"$last\"\n");
+  fs::permissions(d / "bin" / "ffmpeg", fs::perms::owner_all);
+  const Result r = drumsim("render " + d.string() + " --all --video --out " + (d / "seq").string(),
+                           "PATH=" + (d / "bin").string() + ":/usr/bin:/bin");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "seq" / "video.mp4"));
+  EXPECT_FALSE(fs::exists(d / "seq" / "video.mp4.tmp.mp4"));
+  std::ifstream in(d / "args.txt");
+  std::string args((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(args.find("frame_%06d.png"), std::string::npos) << args;
+  EXPECT_NE(args.find("-framerate 20"), std::string::npos) << args;  // frames 0.05 s apart
 }
 
 TEST(RunFrames, FramesAtTheIntervalAndAFinalSnapshot) {
