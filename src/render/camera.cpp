@@ -59,7 +59,7 @@ Mat4 orthographic(double hw, double hh, double n, double f) {
   return p;
 }
 
-SprayZoneView fallback_spray_zone(const DrumGeometry& drum) {
+SprayZoneView fallback_spray_zone(const RenderDrum& drum) {
   return {true, {0, 0, 0}, {0, -1, 0}, drum.radius};
 }
 
@@ -76,7 +76,7 @@ void frame_view(Camera& c, const Vec3& eye, const Vec3& target, const Vec3& up) 
 
 }  // namespace
 
-Camera make_camera(RenderCamera kind, const DrumGeometry& drum, const SprayZoneView& spray_in,
+Camera make_camera(RenderCamera kind, const RenderDrum& drum, const SprayZoneView& spray_in,
                    double aspect) {
   const double R = drum.radius, L2 = drum.half_length;
   const double bound = 1.05 * std::sqrt(R * R + L2 * L2);  // bounding sphere of the drum

@@ -39,11 +39,11 @@ struct Projected {
   bool visible = false;  // inside the view volume
 };
 
-Camera make_camera(RenderCamera kind, const DrumGeometry& drum, const SprayZoneView& spray,
+Camera make_camera(RenderCamera kind, const RenderDrum& drum, const SprayZoneView& spray,
                    double aspect);
 Projected project(const Camera& cam, const Vec3& p, int width, int height);
 
 // The spray zone the nozzle camera uses when none is given: straight down onto the drum centre.
-SprayZoneView fallback_spray_zone(const DrumGeometry& drum);
+SprayZoneView fallback_spray_zone(const RenderDrum& drum);
 
 }  // namespace drumsim

@@ -9,7 +9,7 @@ constexpr const char* kColorNames[] = {"uniform", "id", "alpha", "coating", "spe
 const char* camera_name(RenderCamera c) { return kCameraNames[static_cast<int>(c)]; }
 const char* color_name(RenderColor c) { return kColorNames[static_cast<int>(c)]; }
 
-DrumGeometry drum_from_scene(const Scene& sc) {
+RenderDrum drum_from_scene(const Scene& sc) {
   return {sc.drum.enabled, sc.drum.diameter / 2, sc.drum.length / 2, 0.0, sc.drum.end_walls};
 }
 

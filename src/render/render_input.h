@@ -12,7 +12,7 @@
 namespace drumsim {
 
 // The drum: a cylinder about z through the origin, z in [-half_length, half_length].
-struct DrumGeometry {
+struct RenderDrum {
   bool enabled = true;
   double radius = 0.03;       // inner radius [m]
   double half_length = 0.03;  // [m]
@@ -37,7 +37,7 @@ struct TabletScalars {
 
 struct RenderInput {
   FrameView frame;
-  DrumGeometry drum;
+  RenderDrum drum;
   SprayZoneView spray;
   TabletScalars scalars;
 };
@@ -56,12 +56,12 @@ struct RenderSettings {
 };
 
 // Geometry of the drum of a Model.
-inline DrumGeometry drum_of(const Model& m, double angle = 0) {
+inline RenderDrum drum_of(const Model& m, double angle = 0) {
   return {m.drum_enabled, m.drum_radius, m.drum_half_length, angle, m.end_walls};
 }
 
 // The same from a scene (for a saved run, where only the scene file describes the drum).
-DrumGeometry drum_from_scene(const Scene& scene);
+RenderDrum drum_from_scene(const Scene& scene);
 
 // The spray zone when the scene fixes it without the analysis: centre given as a point and
 // direction as a vector or "vertical". Invalid for "surface" / "surface-normal" (the default),

@@ -85,7 +85,7 @@ struct Renderer::Impl {
   GLuint quad_vao = 0, quad_vbo = 0, inst_vbo = 0;
   GpuMesh wall, back_wall, front_wall, rim_back, rim_front;  // drum, rebuilt on change
   GpuMesh spray_disk, spray_rim, spray_arrow, spray_beam;                // unit size
-  DrumGeometry drum_built;
+  RenderDrum drum_built;
   bool drum_valid = false;
   std::vector<float> colors, instances;
   std::vector<int> order;
@@ -129,7 +129,7 @@ struct Renderer::Impl {
     glDeleteProgram(surface_prog);
   }
 
-  void build_drum(const DrumGeometry& d) {
+  void build_drum(const RenderDrum& d) {
     if (drum_valid && d.radius == drum_built.radius && d.half_length == drum_built.half_length)
       return;
     const double R = d.radius, h = d.half_length;

@@ -19,7 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(Camera, EndViewLooksDownMinusZWithTheDrumCentred) {
-  const DrumGeometry drum;
+  const RenderDrum drum;
   const Camera c = make_camera(RenderCamera::kEnd, drum, {}, 4.0 / 3.0);
   EXPECT_TRUE(c.orthographic);
   const Projected o = project(c, {0, 0, 0}, 800, 600);
@@ -36,7 +36,7 @@ TEST(Camera, EndViewLooksDownMinusZWithTheDrumCentred) {
 }
 
 TEST(Camera, ObliqueAndNozzleViewsHoldWhatTheyShouldShow) {
-  const DrumGeometry drum;
+  const RenderDrum drum;
   const Camera ob = make_camera(RenderCamera::kOblique, drum, {}, 4.0 / 3.0);
   EXPECT_FALSE(ob.orthographic);
   // Both rims of the drum are in the picture.

@@ -55,8 +55,8 @@ RenderSettings settings(RenderCamera cam, RenderColor col) {
   return s;
 }
 
-DrumGeometry no_drum() {
-  DrumGeometry d;
+RenderDrum no_drum() {
+  RenderDrum d;
   d.enabled = false;
   return d;
 }
