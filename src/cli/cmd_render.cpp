@@ -29,6 +29,7 @@ using Clock = std::chrono::steady_clock;
 
 struct RenderArgs {
   std::string input, scene, camera, color, size, out;
+  std::vector<std::string> sets;
   double time = NAN;
   bool all = false, video = false, quiet = false;
   int samples = 4;
@@ -118,7 +119,7 @@ int run_render(const RenderArgs& a) {
   const fs::path scene_path = a.scene.empty() ? dir / "scene.resolved.toml" : fs::path(a.scene);
   if (!fs::exists(scene_path))
     throw InputError(scene_path.string() + ": not found (pass the run's scene with --scene)");
-  const Scene scene = load_scene(scene_path.string());
+  const Scene scene = load_scene(scene_path.string(), a.sets);
   const RenderSettings settings = resolve_settings(scene, a, false);
   if (a.all && !std::isnan(a.time)) throw InputError("--time and --all exclude each other");
   if (a.video && !a.all) throw InputError("--video needs --all");
@@ -214,6 +215,9 @@ Command add_render_command(CLI::App& app) {
                   "Output PNG (default RUN_DIR/render_<camera>_<color>_t<T>.png); with --all, a "
                   "directory (default RUN_DIR/render_<camera>)");
   sub->add_option("--scene", a->scene, "Scene file (default: the run's scene.resolved.toml)");
+  sub->add_option("--set", a->sets,
+                  "Override a key of that scene: key.path=value (repeatable), e.g. render.width "
+                  "or a fixed spray.center / spray.direction");
   sub->add_flag("--video", a->video, "With --all: also DIR/video.mp4 through ffmpeg");
   sub->add_option("--samples", a->samples, "Multisampling: 1 (off) .. 8")
       ->check(CLI::Range(1, 8))
