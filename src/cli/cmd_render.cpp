@@ -81,8 +81,10 @@ RenderSettings resolve_settings(const Scene& scene, const RenderArgs& a, bool ha
                        ": needs the coating analysis, which this build does not have yet "
                        "(use uniform, id or speed)");
     if (!a.quiet)
-      std::fprintf(stderr, "drumsim: colour '%s' needs the coating analysis (not available); "
-                           "using 'id'\n", color_name(s.color));
+      std::fprintf(stderr,
+                   "drumsim: colour '%s' needs the coating analysis (not available); "
+                   "using 'id'\n",
+                   color_name(s.color));
     s.color = RenderColor::kId;
   }
   return s;
@@ -124,11 +126,12 @@ int run_render(const RenderArgs& a) {
   if (a.all && !std::isnan(a.time)) throw InputError("--time and --all exclude each other");
   if (a.video && !a.all) throw InputError("--video needs --all");
   if (a.video && find_ffmpeg().empty())
-    throw InputError("--video needs the ffmpeg command, which is not installed (apt-get "
-                     "install ffmpeg); the frames alone can be rendered without --video");
+    throw InputError(
+        "--video needs the ffmpeg command, which is not installed (apt-get "
+        "install ffmpeg); the frames alone can be rendered without --video");
   // A fixed speed scale for a whole sequence: twice the drum's wall speed.
-  const double speed_max = nice_ceil(2 * std::abs(scene.drum.rpm) * 2 * M_PI / 60 *
-                                     scene.drum.diameter / 2);
+  const double speed_max =
+      nice_ceil(2 * std::abs(scene.drum.rpm) * 2 * M_PI / 60 * scene.drum.diameter / 2);
 
   Renderer renderer(settings.width, settings.height, a.samples);
   const char* cam = camera_name(settings.camera);
@@ -161,8 +164,8 @@ int run_render(const RenderArgs& a) {
       std::fprintf(stderr, "drumsim: wrote %d frames (%s camera, %s colours, %dx%d) to %s\n",
                    frames, cam, col, settings.width, settings.height, out.c_str());
     if (a.video) {
-      const double fps = frames > 1 ? std::clamp((frames - 1) / (t_last - t_first), 1.0, 60.0)
-                                    : 1.0;
+      const double fps =
+          frames > 1 ? std::clamp((frames - 1) / (t_last - t_first), 1.0, 60.0) : 1.0;
       const std::string mp4 = (out / "video.mp4").string();
       encode_video((out / "frame_%06d.png").string(), fps, mp4, (out / "ffmpeg.log").string());
       if (!a.quiet) std::fprintf(stderr, "drumsim: wrote %s (%.3g frames/s)\n", mp4.c_str(), fps);
@@ -193,9 +196,8 @@ int run_render(const RenderArgs& a) {
     std::fprintf(stderr,
                  "drumsim: %s; %d frame(s) in %.2f s: %.1f ms drawing + %.1f ms PNG per frame "
                  "(%.1f frames/s rendered, %.1f with PNG)\n",
-                 renderer.describe().c_str(), frames, seconds_since(t_all),
-                 1e3 * draw_s / frames, 1e3 * png_s / frames, frames / draw_s,
-                 frames / (draw_s + png_s));
+                 renderer.describe().c_str(), frames, seconds_since(t_all), 1e3 * draw_s / frames,
+                 1e3 * png_s / frames, frames / draw_s, frames / (draw_s + png_s));
   return 0;
 }
 

@@ -34,8 +34,10 @@ class FrameObserver final : public RunObserver {
         settings_.color == RenderColor::kAlpha || settings_.color == RenderColor::kCoating;
     if (needs_analysis && !coloring_) {
       if (!quiet_)
-        std::fprintf(stderr, "drumsim: frames: colour '%s' needs the coating analysis (not "
-                             "available); using 'id'\n", color_name(settings_.color));
+        std::fprintf(stderr,
+                     "drumsim: frames: colour '%s' needs the coating analysis (not "
+                     "available); using 'id'\n",
+                     color_name(settings_.color));
       settings_.color = RenderColor::kId;
     }
     // One speed scale for the whole run: twice the wall speed.
@@ -135,11 +137,13 @@ class FrameObserver final : public RunObserver {
 
 void check_video_request(const Scene& scene) {
   if (!(scene.output.frame_interval > 0))
-    throw InputError("--video needs frames: set output.frame_interval > 0 (e.g. --set "
-                     "output.frame_interval=0.04)");
+    throw InputError(
+        "--video needs frames: set output.frame_interval > 0 (e.g. --set "
+        "output.frame_interval=0.04)");
   if (find_ffmpeg().empty())
-    throw InputError("--video needs the ffmpeg command, which is not installed (apt-get "
-                     "install ffmpeg); the PNG frames are written without it");
+    throw InputError(
+        "--video needs the ffmpeg command, which is not installed (apt-get "
+        "install ffmpeg); the PNG frames are written without it");
 }
 
 std::unique_ptr<RunObserver> make_frame_observer(const Scene& scene, const std::string& dir,

@@ -98,8 +98,8 @@ Camera make_camera(RenderCamera kind, const RenderDrum& drum, const SprayZoneVie
       const double half = std::min(vfov / 2, std::atan(std::tan(vfov / 2) * aspect));
       const double dist = 1.08 * bound / std::sin(half);
       frame_view(c, target + dir * dist, target, {0, 1, 0});
-      c.proj = perspective(vfov, aspect, std::max(dist - 1.5 * bound, 0.05 * dist),
-                           dist + 1.5 * bound);
+      c.proj =
+          perspective(vfov, aspect, std::max(dist - 1.5 * bound, 0.05 * dist), dist + 1.5 * bound);
       c.orthographic = false;
       break;
     }

@@ -32,12 +32,18 @@ Rgb8 hsv(double h, double s, double v) {
   const double hp = std::fmod(h, 1.0) * 6.0;
   const double x = c * (1 - std::abs(std::fmod(hp, 2.0) - 1));
   double r = 0, g = 0, b = 0;
-  if (hp < 1) r = c, g = x;
-  else if (hp < 2) r = x, g = c;
-  else if (hp < 3) g = c, b = x;
-  else if (hp < 4) g = x, b = c;
-  else if (hp < 5) r = x, b = c;
-  else r = c, b = x;
+  if (hp < 1)
+    r = c, g = x;
+  else if (hp < 2)
+    r = x, g = c;
+  else if (hp < 3)
+    g = c, b = x;
+  else if (hp < 4)
+    g = x, b = c;
+  else if (hp < 5)
+    r = x, b = c;
+  else
+    r = c, b = x;
   const double m = v - c;
   auto ch = [&](double y) { return static_cast<std::uint8_t>(std::lround(255.0 * (y + m))); };
   return {ch(r), ch(g), ch(b)};
@@ -68,15 +74,19 @@ Rgb8 id_color(int id) {
 }
 
 Rgb8 sequential_map(double t) {
-  static constexpr Stop kStops[] = {{0.00, 0.27, 0.17, 0.55}, {0.25, 0.20, 0.38, 0.72},
-                                    {0.50, 0.11, 0.60, 0.64}, {0.75, 0.48, 0.80, 0.33},
+  static constexpr Stop kStops[] = {{0.00, 0.27, 0.17, 0.55},
+                                    {0.25, 0.20, 0.38, 0.72},
+                                    {0.50, 0.11, 0.60, 0.64},
+                                    {0.75, 0.48, 0.80, 0.33},
                                     {1.00, 0.99, 0.89, 0.16}};
   return piecewise(kStops, t);
 }
 
 Rgb8 coating_map(double t) {
-  static constexpr Stop kStops[] = {{0.00, 0.90, 0.89, 0.86}, {0.15, 0.97, 0.83, 0.55},
-                                    {0.50, 0.93, 0.50, 0.12}, {1.00, 0.50, 0.16, 0.05}};
+  static constexpr Stop kStops[] = {{0.00, 0.90, 0.89, 0.86},
+                                    {0.15, 0.97, 0.83, 0.55},
+                                    {0.50, 0.93, 0.50, 0.12},
+                                    {1.00, 0.50, 0.16, 0.05}};
   return piecewise(kStops, t);
 }
 
@@ -90,10 +100,14 @@ double nice_ceil(double x) {
 
 bool color_available(RenderColor mode, const RenderInput& in) {
   switch (mode) {
-    case RenderColor::kAlpha: return in.scalars.alpha != nullptr || in.frame.n == 0;
-    case RenderColor::kCoating: return in.scalars.coating != nullptr || in.frame.n == 0;
-    case RenderColor::kSpeed: return in.frame.vel != nullptr || in.frame.n == 0;
-    default: return true;
+    case RenderColor::kAlpha:
+      return in.scalars.alpha != nullptr || in.frame.n == 0;
+    case RenderColor::kCoating:
+      return in.scalars.coating != nullptr || in.frame.n == 0;
+    case RenderColor::kSpeed:
+      return in.frame.vel != nullptr || in.frame.n == 0;
+    default:
+      return true;
   }
 }
 

@@ -1,8 +1,8 @@
 #include "render/gl_context.h"
 
-#include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
+#include <GL/osmesa.h>
 
 #include <algorithm>
 
@@ -16,11 +16,21 @@ struct GlContext::Handle {
 
 GlContext::GlContext(int width, int height, int samples) : ctx_(std::make_unique<Handle>()) {
   // Ask for 3.3 core; llvmpipe answers with 4.5 core. Depth/stencil live in our FBO.
-  const int attribs[] = {OSMESA_FORMAT,       OSMESA_RGBA, OSMESA_DEPTH_BITS, 24,
-                         OSMESA_STENCIL_BITS, 0,           OSMESA_ACCUM_BITS, 0,
-                         OSMESA_PROFILE,      OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 3,
-                         OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_ACCUM_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
+                         0};
   ctx_->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!ctx_->ctx) throw RunError("OSMesa: cannot create a GL 3.3 core context");
   width_ = width;
@@ -52,8 +62,8 @@ void GlContext::create_targets() {
   glGenRenderbuffers(1, &color_rb_);
   glGenRenderbuffers(1, &depth_rb_);
   glBindRenderbuffer(GL_RENDERBUFFER, color_rb_);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_RGBA8,
-                                   width_, height_);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_RGBA8, width_,
+                                   height_);
   glBindRenderbuffer(GL_RENDERBUFFER, depth_rb_);
   glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0,
                                    GL_DEPTH_COMPONENT24, width_, height_);
@@ -88,8 +98,7 @@ std::string GlContext::describe() const {
     const auto* s = reinterpret_cast<const char*>(glGetString(e));
     return std::string(s ? s : "?");
   };
-  return str(GL_RENDERER) + ", GL " + str(GL_VERSION) + ", " + std::to_string(samples_) +
-         "x MSAA";
+  return str(GL_RENDERER) + ", GL " + str(GL_VERSION) + ", " + std::to_string(samples_) + "x MSAA";
 }
 
 void GlContext::begin_frame() {
@@ -102,8 +111,7 @@ const std::uint8_t* GlContext::end_frame() {
   // Resolve the multisampled FBO into OSMesa's buffer (the default framebuffer).
   glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo_);
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-  glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT,
-                    GL_NEAREST);
+  glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   glFinish();
   if (glGetError() != GL_NO_ERROR) throw RunError("OpenGL error while rendering a frame");

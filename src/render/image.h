@@ -21,7 +21,7 @@ struct Image {
     const std::uint8_t* p = &rgb[3 * (static_cast<std::size_t>(y) * width + x)];
     return {p[0], p[1], p[2]};
   }
-  void set(int x, int y, Rgb8 c);    // ignores pixels outside the image
+  void set(int x, int y, Rgb8 c);              // ignores pixels outside the image
   void blend(int x, int y, Rgb8 c, double a);  // c over the pixel with opacity a in [0, 1]
   void fill_rect(int x0, int y0, int w, int h, Rgb8 c);
 };

@@ -42,8 +42,7 @@ void draw_color_bar(Image& img, const ColorScale& scale) {
     const int y = y0 + (bar_h - 1) * k / 2;
     img.fill_rect(x0 - 4 * s, y, 3 * s, s, kTextColor);
     const std::string label = format_tick(v);
-    draw_text(img, x0 - 6 * s - text_width(label, s), y - text_height(s) / 2, label, s,
-              kTextColor);
+    draw_text(img, x0 - 6 * s - text_width(label, s), y - text_height(s) / 2, label, s, kTextColor);
   }
 }
 

@@ -54,7 +54,8 @@ bool encode(std::FILE* f, const Image& img, int level, png_bytep* rows, PngError
 }
 
 bool decode(std::FILE* f, Image* out, std::vector<std::uint8_t>* rgba, PngError* err) {
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, err, on_png_error, on_png_warning);
+  png_structp png =
+      png_create_read_struct(PNG_LIBPNG_VER_STRING, err, on_png_error, on_png_warning);
   if (!png) return false;
   png_infop info = png_create_info_struct(png);
   if (!info) {
@@ -77,7 +78,8 @@ bool decode(std::FILE* f, Image* out, std::vector<std::uint8_t>* rgba, PngError*
   out->width = w;
   out->height = h;
   rgba->resize(4 * static_cast<std::size_t>(w) * h);
-  for (int y = 0; y < h; ++y) png_read_row(png, rgba->data() + 4 * static_cast<std::size_t>(y) * w, nullptr);
+  for (int y = 0; y < h; ++y)
+    png_read_row(png, rgba->data() + 4 * static_cast<std::size_t>(y) * w, nullptr);
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);
   return true;

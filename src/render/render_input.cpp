@@ -17,9 +17,12 @@ SprayZoneView spray_zone_from_scene(const Scene& sc) {
   SprayZoneView z;
   if (sc.spray.center_mode != SprayCenter::kPoint) return z;
   Vec3 d;
-  if (sc.spray.direction_mode == SprayDirection::kVector) d = sc.spray.direction;
-  else if (sc.spray.direction_mode == SprayDirection::kVertical) d = sc.world.gravity;
-  else return z;
+  if (sc.spray.direction_mode == SprayDirection::kVector)
+    d = sc.spray.direction;
+  else if (sc.spray.direction_mode == SprayDirection::kVertical)
+    d = sc.world.gravity;
+  else
+    return z;
   if (!(norm(d) > 0)) return z;
   return {true, sc.spray.center, normalized(d), sc.spray.diameter};
 }

@@ -24,9 +24,9 @@ struct RenderDrum {
 // direction, pointing from the nozzle towards the bed).
 struct SprayZoneView {
   bool valid = false;
-  Vec3 center;           // [m]
+  Vec3 center;               // [m]
   Vec3 direction{0, -1, 0};  // unit
-  double diameter = 0;   // [m]
+  double diameter = 0;       // [m]
 };
 
 // Per-tablet scalars, indexed like the frame's tablets; null when not available.

@@ -22,7 +22,8 @@ constexpr float kWallColor[4] = {0.50f, 0.53f, 0.58f, 1.0f};
 constexpr float kEndWallColor[4] = {0.27f, 0.29f, 0.33f, 1.0f};
 constexpr float kRimColor[4] = {0.78f, 0.80f, 0.84f, 1.0f};
 constexpr float kSprayColor[3] = {0.30f, 0.60f, 0.98f};
-constexpr float kSprayBeamAlpha = 0.10f, kSprayDiskAlpha = 0.22f, kSprayRimAlpha = 0.85f, kSprayArrowAlpha = 0.75f;
+constexpr float kSprayBeamAlpha = 0.10f, kSprayDiskAlpha = 0.22f, kSprayRimAlpha = 0.85f,
+                kSprayArrowAlpha = 0.75f;
 
 // A mesh uploaded to a VAO.
 struct GpuMesh {
@@ -84,7 +85,7 @@ struct Renderer::Impl {
   GLuint sphere_prog = 0, surface_prog = 0;
   GLuint quad_vao = 0, quad_vbo = 0, inst_vbo = 0;
   GpuMesh wall, back_wall, front_wall, rim_back, rim_front;  // drum, rebuilt on change
-  GpuMesh spray_disk, spray_rim, spray_arrow, spray_beam;                // unit size
+  GpuMesh spray_disk, spray_rim, spray_arrow, spray_beam;    // unit size
   RenderDrum drum_built;
   bool drum_valid = false;
   std::vector<float> colors, instances;
@@ -187,8 +188,7 @@ struct Renderer::Impl {
       order[i] = i;
       depth[i] = dot(Vec3::load(&f.pos[3 * i]) - cam.eye, cam.forward);
     }
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return depth[a] < depth[b]; });
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return depth[a] < depth[b]; });
     instances.resize(7 * static_cast<std::size_t>(f.n));
     double mean_r = 0;
     for (int k = 0; k < f.n; ++k) {
@@ -215,8 +215,7 @@ struct Renderer::Impl {
                   float(c.z));
       glUniform3f(glGetUniformLocation(sphere_prog, "spray_dir"), float(d.x), float(d.y),
                   float(d.z));
-      glUniform1f(glGetUniformLocation(sphere_prog, "spray_radius"),
-                  float(in.spray.diameter / 2));
+      glUniform1f(glGetUniformLocation(sphere_prog, "spray_radius"), float(in.spray.diameter / 2));
       glUniform1f(glGetUniformLocation(sphere_prog, "spray_depth"), float(4 * mean_r));
       glUniform3fv(glGetUniformLocation(sphere_prog, "spray_color"), 1, kSprayColor);
     }
@@ -271,8 +270,8 @@ std::string Renderer::describe() const { return impl_->gl.describe(); }
 Image Renderer::render(const RenderInput& in, const RenderSettings& s) {
   Impl& r = *impl_;
   r.gl.resize(s.width, s.height);
-  const Camera cam = make_camera(s.camera, in.drum, in.spray,
-                                 static_cast<double>(s.width) / s.height);
+  const Camera cam =
+      make_camera(s.camera, in.drum, in.spray, static_cast<double>(s.width) / s.height);
   // Colours first: a colour mode without its data fails before any GL work.
   const ColorScale scale = tablet_colors(in, s, r.colors);
   r.gl.begin_frame();

@@ -8,7 +8,7 @@
 
 namespace drumsim {
 
-unsigned build_sphere_program();   // throws RunError with the compiler log
+unsigned build_sphere_program();  // throws RunError with the compiler log
 unsigned build_surface_program();
 
 }  // namespace drumsim

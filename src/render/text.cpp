@@ -76,8 +76,7 @@ const Glyph& glyph_of(char c) {
 }
 
 bool ink(const Glyph& g, int col, int row) {
-  return col >= 0 && row >= 0 && col < kGlyphWidth && row < kGlyphHeight &&
-         g.rows[row][col] == '#';
+  return col >= 0 && row >= 0 && col < kGlyphWidth && row < kGlyphHeight && g.rows[row][col] == '#';
 }
 
 }  // namespace

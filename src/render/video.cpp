@@ -34,10 +34,25 @@ void encode_video(const std::string& pattern, double fps, const std::string& out
   const std::string tmp = out + ".tmp.mp4";
   char rate[32];
   std::snprintf(rate, sizeof rate, "%.6g", fps);
-  std::vector<std::string> args = {ffmpeg, "-y", "-loglevel", "error", "-framerate", rate,
-                                   "-start_number", "0", "-i", pattern,
-                                   "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264",
-                                   "-pix_fmt", "yuv420p", "-crf", "20", tmp};
+  std::vector<std::string> args = {ffmpeg,
+                                   "-y",
+                                   "-loglevel",
+                                   "error",
+                                   "-framerate",
+                                   rate,
+                                   "-start_number",
+                                   "0",
+                                   "-i",
+                                   pattern,
+                                   "-vf",
+                                   "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                   "-c:v",
+                                   "libx264",
+                                   "-pix_fmt",
+                                   "yuv420p",
+                                   "-crf",
+                                   "20",
+                                   tmp};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

@@ -28,8 +28,8 @@ TEST(Camera, EndViewLooksDownMinusZWithTheDrumCentred) {
   // +x right, +y up, z does not move a point (orthographic along the axis).
   EXPECT_GT(project(c, {0.01, 0, 0}, 800, 600).x, 400);
   EXPECT_LT(project(c, {0, 0.01, 0}, 800, 600).y, 300);
-  EXPECT_NEAR(project(c, {0.01, 0.01, 0.02}, 800, 600).x, project(c, {0.01, 0.01, -0.02}, 800, 600).x,
-              1e-9);
+  EXPECT_NEAR(project(c, {0.01, 0.01, 0.02}, 800, 600).x,
+              project(c, {0.01, 0.01, -0.02}, 800, 600).x, 1e-9);
   // The whole drum (radius R) is inside the picture.
   EXPECT_TRUE(project(c, {0, -0.03, 0.03}, 800, 600).visible);
   EXPECT_TRUE(project(c, {0, 0.03, -0.03}, 800, 600).visible);

@@ -40,8 +40,8 @@ struct Bed {
     radius.push_back(r);
   }
   FrameView view(double t = 0) const {
-    return {t, 0.0, static_cast<int>(id.size()), id.data(), pos.data(), vel.data(), nullptr,
-            radius.data()};
+    return {t,       0.0,          static_cast<int>(id.size()), id.data(), pos.data(), vel.data(),
+            nullptr, radius.data()};
   }
 };
 
@@ -156,7 +156,7 @@ TEST_F(Pixels, SprayCircleAppearsWhereExpectedFromTheNozzle) {
 
 TEST_F(Pixels, SprayZoneTintsTheTabletItFallsOn) {
   Bed bed;
-  bed.add(3, {0.0, -0.012, 0.0}, 0.003);   // under the circle
+  bed.add(3, {0.0, -0.012, 0.0}, 0.003);    // under the circle
   bed.add(4, {0.020, -0.012, 0.0}, 0.003);  // beside it
   RenderInput in;
   in.frame = bed.view();
@@ -190,7 +190,8 @@ TEST_F(Pixels, EmptyDrumRendersOnlyTheDrum) {
   // The rim: a light ring at radius R in the end view (half height / 1.08 per R).
   const int rim_x = kW / 2 + int(std::lround((kH / 2.0) / 1.08));
   int brightest = 0;
-  for (int x = rim_x - 2; x <= rim_x + 2; ++x) brightest = std::max<int>(brightest, img.at(x, kH / 2).g);
+  for (int x = rim_x - 2; x <= rim_x + 2; ++x)
+    brightest = std::max<int>(brightest, img.at(x, kH / 2).g);
   EXPECT_GT(brightest, wall.g + 40);
   // Colour mode is irrelevant without tablets.
   EXPECT_EQ(renderer_->render(in, settings(RenderCamera::kEnd, RenderColor::kId)).rgb, img.rgb);

@@ -1,6 +1,5 @@
 // `drumsim render` and the frames of `drumsim run`, end to end on tiny hand-written runs.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 
 #include <array>
@@ -57,7 +56,8 @@ fs::path fake_run(const std::string& name) {
 
 TEST(RenderCli, SnapshotOfTheLastFrameWithTheSceneSize) {
   const fs::path d = fake_run("snap");
-  const Result r = drumsim("render " + d.string() + " --color speed --out " + (d / "x.png").string());
+  const Result r =
+      drumsim("render " + d.string() + " --color speed --out " + (d / "x.png").string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("t = 0.100 s"), std::string::npos) << r.output;
   const drumsim::Image img = drumsim::read_png((d / "x.png").string());
@@ -77,8 +77,8 @@ TEST(RenderCli, TimeSizeCameraAndDefaultName) {
 
 TEST(RenderCli, AllFramesIntoADirectory) {
   const fs::path d = fake_run("all");
-  const Result r = drumsim("render " + d.string() + " --all --camera nozzle --out " +
-                           (d / "seq").string());
+  const Result r =
+      drumsim("render " + d.string() + " --all --camera nozzle --out " + (d / "seq").string());
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* f : {"frame_000000.png", "frame_000001.png", "frame_000002.png"})
     EXPECT_TRUE(fs::exists(d / "seq" / f)) << f;
@@ -110,9 +110,8 @@ TEST(RenderCli, VideoGoesThroughTheFfmpegCommand) {
   // A stand-in ffmpeg that records its arguments and writes its output file.
   const fs::path d = fake_run("fakeffmpeg");
   fs::create_directories(d / "bin");
-  write(d / "bin" / "ffmpeg",
-        "#!/bin/sh\necho \"$@\" > \"" + (d / "args.txt").string() +
-            "\"\nfor a; do last=$a; done\necho fake > \"$last\"\n");
+  write(d / "bin" / "ffmpeg", "#!/bin/sh\necho \"$@\" > \"" + (d / "args.txt").string() +
+                                  "\"\nfor a; do last=$a; done\necho fake > \"$last\"\n");
   fs::permissions(d / "bin" / "ffmpeg", fs::perms::owner_all);
   const Result r = drumsim("render " + d.string() + " --all --video --out " + (d / "seq").string(),
                            "PATH=" + (d / "bin").string() + ":/usr/bin:/bin");
@@ -150,13 +149,16 @@ TEST(RunFrames, FramesAtTheIntervalAndAFinalSnapshot) {
 TEST(RunFrames, NoFrameIntervalStillWritesTheFinalSnapshot) {
   const fs::path d = scratch("final");
   write(d / "t.csv", "id,x,y,z,vx,vy,vz,wx,wy,wz,r\n0,0,-0.0279,0,0,0,0,0,0,0,0.002\n");
-  write(d / "s.toml", "[tablets]\ninitial = \"" + (d / "t.csv").string() +
-                          "\"\n[simulation]\nduration = 0.002\n[render]\nwidth = 40\nheight = 30\n");
+  write(d / "s.toml",
+        "[tablets]\ninitial = \"" + (d / "t.csv").string() +
+            "\"\n[simulation]\nduration = 0.002\n[render]\nwidth = 40\nheight = 30\n");
   const Result r = drumsim("run " + (d / "s.toml").string() + " -q --out " + (d / "out").string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(d / "out" / "final.png"));
   EXPECT_FALSE(fs::exists(d / "out" / "frames"));
-  EXPECT_EQ(drumsim("run " + (d / "s.toml").string() + " -q --video --out " + (d / "v").string()).code, 2);
+  EXPECT_EQ(
+      drumsim("run " + (d / "s.toml").string() + " -q --video --out " + (d / "v").string()).code,
+      2);
 }
 
 }  // namespace
