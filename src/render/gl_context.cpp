@@ -8,6 +8,13 @@
 
 #include "core/error.h"
 
+// LeakSanitizer (tools/sanitize.sh): Mesa keeps a few hundred bytes of per-process framebuffer
+// bookkeeping from OSMesaMakeCurrent until exit. Not ours to free; suppressed by library name.
+// In builds without the sanitizer nothing calls this.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libOSMesa.so\nleak:libLLVM\n";
+}
+
 namespace drumsim {
 
 struct GlContext::Handle {
