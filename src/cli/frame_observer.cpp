@@ -112,7 +112,9 @@ class FrameObserver final : public RunObserver {
       if (c.spray.valid) in.spray = c.spray;
     }
     auto t0 = Clock::now();
-    const Image img = renderer_->render(in, settings_);
+    RenderSettings fs = settings_;
+    if (!color_available(fs.color, in)) fs.color = RenderColor::kId;  // no analysis sample yet
+    const Image img = renderer_->render(in, fs);
     draw_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
     t0 = Clock::now();
     write_png(path, img, level);
