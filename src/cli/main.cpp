@@ -12,6 +12,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::vector<Command> commands = {add_run_command(app), add_schema_command(app)};
   commands.push_back(add_analyze_command(app));
+#ifdef DRUMSIM_HAVE_RENDER
+  commands.push_back(add_render_command(app));
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
