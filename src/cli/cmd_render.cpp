@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 
+#include "analysis/coating_analysis.h"
 #include "cli/commands.h"
 #include "cli/job.h"
 #include "core/error.h"
@@ -51,14 +52,33 @@ void parse_size(const std::string& s, int& w, int& h) {
   h = b;
 }
 
-// Colouring data the coating analysis provides (per-tablet alpha and accumulated surface time,
-// and the spray zone), for one saved frame. SEAM: empty until the analysis (issue 3) lands;
-// then it recomputes the analysis over the trajectory up to the frame (or reads its outputs).
+// Colouring data from the coating analysis (per-tablet alpha and accumulated surface time, and
+// the spray zone), replayed over the saved frames in order: the values at a frame are those
+// the analysis has after seeing every saved frame up to it. A trajectory is coarser than the
+// run's analysis samples (output.trajectory_interval vs sample_interval), so the replayed
+// surface times are approximate; the run's own tablets.csv has the exact final ones.
 struct Coloring {
   std::vector<double> alpha, coating;
   SprayZoneView spray;
 };
-std::optional<Coloring> analysis_coloring(const Scene&, const Frame&) { return std::nullopt; }
+
+class AnalysisReplay {
+ public:
+  explicit AnalysisReplay(const Scene& scene) : engine_(scene) {}
+  void feed(const Frame& f) {
+    engine_.add_frame(f.view());
+    current_.alpha = engine_.alpha();
+    current_.coating = engine_.surface_time();
+    const SprayZone& z = engine_.spray_zone();
+    current_.spray = z.valid ? SprayZoneView{true, z.center, z.direction, 2 * z.radius}
+                             : SprayZoneView{};
+  }
+  const Coloring& current() const { return current_; }
+
+ private:
+  CoatingAnalysis engine_;
+  Coloring current_;
+};
 
 // Settings from the scene's [render] table and the command line. A colour mode that needs the
 // analysis falls back to `id` when it only came from the scene, and is an error when asked for.
@@ -90,18 +110,16 @@ RenderSettings resolve_settings(const Scene& scene, const RenderArgs& a, bool ha
   return s;
 }
 
-// Renders one frame; returns the time spent drawing (the PNG is timed by the caller).
-Image render_frame(Renderer& r, const Scene& scene, const Frame& f, const RenderSettings& s,
-                   double speed_max) {
+// Renders one frame with the analysis's colouring at that frame.
+Image render_frame(Renderer& r, const Scene& scene, const Frame& f, const Coloring& c,
+                   const RenderSettings& s, double speed_max) {
   RenderInput in;
   in.frame = f.view();
   in.drum = drum_from_scene(scene);
-  in.spray = spray_zone_from_scene(scene);
-  std::optional<Coloring> c = analysis_coloring(scene, f);
-  if (c) {
-    in.scalars.alpha = c->alpha.empty() ? nullptr : c->alpha.data();
-    in.scalars.coating = c->coating.empty() ? nullptr : c->coating.data();
-    if (c->spray.valid) in.spray = c->spray;
+  in.spray = c.spray.valid ? c.spray : spray_zone_from_scene(scene);
+  if (c.alpha.size() == static_cast<std::size_t>(in.frame.n)) {
+    in.scalars.alpha = c.alpha.data();
+    in.scalars.coating = c.coating.data();
   }
   RenderSettings fs = s;
   fs.speed_max = speed_max;
@@ -122,7 +140,8 @@ int run_render(const RenderArgs& a) {
   if (!fs::exists(scene_path))
     throw InputError(scene_path.string() + ": not found (pass the run's scene with --scene)");
   const Scene scene = load_scene(scene_path.string(), a.sets);
-  const RenderSettings settings = resolve_settings(scene, a, false);
+  const RenderSettings settings = resolve_settings(scene, a, true);
+  AnalysisReplay replay(scene);
   if (a.all && !std::isnan(a.time)) throw InputError("--time and --all exclude each other");
   if (a.video && !a.all) throw InputError("--video needs --all");
   if (a.video && find_ffmpeg().empty())
@@ -147,8 +166,9 @@ int run_render(const RenderArgs& a) {
     const int level = a.png_level >= 0 ? a.png_level : kPngFastLevel;
     double t_first = NAN, t_last = NAN;
     read_trajectory_csv(traj.string(), [&](const Frame& f) {
+      replay.feed(f);
       auto t0 = Clock::now();
-      const Image img = render_frame(renderer, scene, f, settings, speed_max);
+      const Image img = render_frame(renderer, scene, f, replay.current(), settings, speed_max);
       draw_s += seconds_since(t0);
       char name[32];
       std::snprintf(name, sizeof name, "frame_%06d.png", frames);
@@ -173,16 +193,20 @@ int run_render(const RenderArgs& a) {
   } else {
     // The frame nearest to --time, or the last one.
     std::optional<Frame> best;
+    Coloring best_coloring;
     read_trajectory_csv(traj.string(), [&](const Frame& f) {
-      if (!best || std::isnan(a.time) || std::abs(f.t - a.time) < std::abs(best->t - a.time))
+      replay.feed(f);
+      if (!best || std::isnan(a.time) || std::abs(f.t - a.time) < std::abs(best->t - a.time)) {
         best = f;
+        best_coloring = replay.current();
+      }
     });
     if (!best) throw InputError(traj.string() + ": no frames");
     char stem[96];
     std::snprintf(stem, sizeof stem, "render_%s_%s_t%.2f.png", cam, col, best->t);
     const fs::path out = a.out.empty() ? dir / stem : fs::path(a.out);
     auto t0 = Clock::now();
-    const Image img = render_frame(renderer, scene, *best, settings, speed_max);
+    const Image img = render_frame(renderer, scene, *best, best_coloring, settings, speed_max);
     draw_s += seconds_since(t0);
     t0 = Clock::now();
     write_png(out.string(), img, a.png_level >= 0 ? a.png_level : kPngSmallLevel);

@@ -100,7 +100,19 @@ ObserverSet make_observers(const Scene& scene, const Model&, const std::string& 
                                                  scene.output.trajectory_precision, resuming));
 #ifdef DRUMSIM_HAVE_RENDER
   // Frames and the final snapshot; added after the analysis so it colours from this step.
-  if (options.frames) set.add(make_frame_observer(scene, dir, options));
+  // Colours and the spray zone come from the analysis's latest sample (at most one
+  // sample_interval older than the frame when the two intervals do not divide).
+  if (options.frames)
+    set.add(make_frame_observer(scene, dir, options, [coating](const Model&, const State&) {
+      FrameColoring c;
+      if (!coating->alpha().empty()) {
+        c.scalars.alpha = coating->alpha().data();
+        c.scalars.coating = coating->surface_time().data();
+      }
+      const SprayZone& z = coating->spray_zone();
+      if (z.valid) c.spray = {true, z.center, z.direction, 2 * z.radius};
+      return c;
+    }));
 #endif
   return set;
 }

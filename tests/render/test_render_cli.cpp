@@ -142,8 +142,10 @@ TEST(RunFrames, FramesAtTheIntervalAndAFinalSnapshot) {
   EXPECT_TRUE(fs::exists(d / "out" / "frames" / "frame_000001.png"));
   EXPECT_TRUE(fs::exists(d / "out" / "final.png"));
   EXPECT_EQ(drumsim::read_png((d / "out" / "final.png").string()).width, 80);
-  // The scene's default colour needs the analysis: said once, and id used instead.
-  EXPECT_NE(r.output.find("using 'id'"), std::string::npos) << r.output;
+  // The scene's default colour, coating, comes from the run's analysis.
+  std::ifstream summary(d / "out" / "summary.json");
+  const std::string text((std::istreambuf_iterator<char>(summary)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"render_color\": \"coating\""), std::string::npos) << text;
 }
 
 TEST(RunFrames, NoFrameIntervalStillWritesTheFinalSnapshot) {
