@@ -101,11 +101,15 @@ struct RenderDef {
   RenderColor color = RenderColor::kCoating;
 };
 
+enum class BulletDrumShape { kBoxes, kMesh };
+
 struct BulletDef {
   double dt = 1.0e-4;          // Bullet's internal fixed step [s]
   int solver_iterations = 20;
   bool split_impulse = true;
   double rolling_friction = 0.0;  // Bullet rolling friction [m]
+  BulletDrumShape drum_shape = BulletDrumShape::kBoxes;  // how the drum wall is built
+  int wall_segments = 72;      // facets around the drum circumference
 };
 
 struct Scene {

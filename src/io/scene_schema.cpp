@@ -177,6 +177,10 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
   v.boolean("split_impulse", s.bullet.split_impulse, "Split-impulse penetration recovery.");
   v.number("rolling_friction", s.bullet.rolling_friction, Range::non_negative(), "m",
            "Bullet rolling friction (a length).");
+  v.choice("drum_shape", as_int(s.bullet.drum_shape), {"boxes", "mesh"},
+           "Drum wall: a compound of wall_segments boxes (thick) or a triangle mesh.");
+  v.integer("wall_segments", s.bullet.wall_segments, Range::between(8, 4096),
+            "Facets around the circumference; the inner polygon's apothem is the drum radius.");
   v.end_table();
   v.end_table();
 }
