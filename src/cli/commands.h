@@ -13,5 +13,6 @@ using Command = std::pair<CLI::App*, Action>;
 
 Command add_run_command(CLI::App& app);
 Command add_schema_command(CLI::App& app);
+Command add_compare_command(CLI::App& app);
 
 }  // namespace drumsim

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   CLI::App app{"drumsim: DEM simulation of tablets in a rotating coating drum"};
   app.require_subcommand(1);
   std::vector<Command> commands = {add_run_command(app), add_schema_command(app)};
+  commands.push_back(add_compare_command(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

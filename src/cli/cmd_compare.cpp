@@ -1,0 +1,178 @@
+// drumsim compare SCENE --backends dem,bullet [--seeds K] [--out DIR] [--set k=v]...
+// Per seed (scene seed + k): one prepare(), so every backend starts from the identical settled
+// packing; each backend then runs through run_job into DIR/<backend>/seed<k>/. Afterwards the
+// bounce checks run per backend and compare.md / compare.csv / compare.json are written.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <ctime>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "backends/backend.h"
+#include "cli/commands.h"
+#include "cli/compare.h"
+#include "cli/job.h"
+#include "core/error.h"
+#include "io/scene_io.h"
+
+namespace drumsim {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_compare_signal(int) { g_stop.store(true); }
+
+std::vector<std::string> parse_backends(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream ss(list);
+  std::string name;
+  const std::vector<std::string> known = backend_names();
+  while (std::getline(ss, name, ',')) {
+    name.erase(0, name.find_first_not_of(" \t"));
+    name.erase(name.find_last_not_of(" \t") + 1);
+    if (name.empty()) continue;
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      std::string all;
+      for (const std::string& k : known) all += (all.empty() ? "" : ", ") + k;
+      throw InputError("--backends: unknown backend '" + name + "' (available: " + all + ")");
+    }
+    if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);
+  }
+  if (out.empty()) throw InputError("--backends: give at least one backend, e.g. dem,bullet");
+  return out;
+}
+
+// Diagnostics compare adds to a finished run (stored under "compare" in its record).
+nlohmann::json run_diagnostics(const Scene& scene, const std::string& backend,
+                               const std::string& dir, const nlohmann::json& summary,
+                               double cpu_s) {
+  nlohmann::json d;
+  d["cpu_s"] = cpu_s;
+  const double sim = summary.value("simulated_s", 0.0), wall = summary.value("wall_s", 0.0);
+  const int n = summary.value("n_tablets", 0);
+  // Bullet takes its own steps of at most backend.bullet.dt; the others step with dt_s.
+  const double step = backend == "bullet" ? scene.bullet.dt : summary.value("dt_s", 0.0);
+  d["step_s"] = step;
+  if (sim > 0 && wall > 0 && step > 0) {
+    d["wall_s_per_simulated_s"] = wall / sim;
+    d["particle_steps_per_s"] = n * std::ceil(sim / step * (1 - 1e-9)) / wall;
+  }
+  if (sim > 0 && cpu_s > 0) {
+    d["cpu_s_per_simulated_s"] = cpu_s / sim;
+    d["particle_steps_per_cpu_s"] = n * std::ceil(sim / step * (1 - 1e-9)) / cpu_s;
+  }
+  const std::string traj = dir + "/trajectory.csv";
+  if (std::filesystem::exists(traj)) {
+    const compare::BedAngles a = compare::bed_angles(traj, scene, 0.5 * sim);
+    if (a.frames > 0 && std::isfinite(a.centroid_mean)) d["bed_centroid_angle_deg"] = a.centroid_mean;
+    if (a.frames > 0 && std::isfinite(a.surface_mean)) d["bed_surface_angle_deg"] = a.surface_mean;
+    d["bed_angle_frames"] = a.frames;
+  }
+  return d;
+}
+
+}  // namespace
+
+Command add_compare_command(CLI::App& app) {
+  struct Args {
+    std::string scene, backends = "dem,bullet", out;
+    int seeds = 1, threads = 1;
+    std::vector<std::string> sets;
+    bool quiet = false, frames = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand(
+      "compare", "Run one scene through several backends from the same settled packings");
+  sub->add_option("scene", a->scene, "Scene file (TOML)")->required();
+  sub->add_option("--backends", a->backends,
+                  "Comma-separated backends; the first is the reference of relative differences")
+      ->capture_default_str();
+  sub->add_option("--seeds", a->seeds, "Number of fills: seeds scene seed + 0 .. K-1")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  sub->add_option("--out", a->out, "Output directory (default runs/compare-<scene-name>)");
+  sub->add_option("--threads", a->threads, "Threads for the DEM kernel")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  sub->add_option("--set", a->sets, "Override a scene key: key.path=value (repeatable)");
+  sub->add_flag("--frames", a->frames, "Also render PNG frames in every run (slower)");
+  sub->add_flag("--quiet,-q", a->quiet, "No progress or informational output");
+  return {sub, [a]() {
+            const std::vector<std::string> backends = parse_backends(a->backends);
+            const Scene base = load_scene(a->scene, a->sets);
+            const std::string out = a->out.empty() ? "runs/compare-" + base.name : a->out;
+            ensure_output_dir(out);
+            std::signal(SIGINT, on_compare_signal);
+            std::signal(SIGTERM, on_compare_signal);
+            if (!base.tablets.initial.empty() && a->seeds > 1 && !a->quiet)
+              std::fprintf(stderr, "drumsim: tablets.initial is set: every seed starts from the "
+                                   "same packing\n");
+
+            compare::ReportInput in;
+            in.command = "drumsim compare " + a->scene + " --backends " + a->backends +
+                         " --seeds " + std::to_string(a->seeds) + " --out " + out;
+            for (const std::string& s : a->sets) in.command += " --set " + s;
+            in.scene_path = a->scene;
+            in.scene = &base;
+            in.backends = backends;
+            bool failed = false;
+
+            // Runs: one shared packing per seed, every backend from it.
+            for (int k = 0; k < a->seeds && !g_stop.load(); ++k) {
+              Scene scene = base;
+              scene.simulation.seed = base.simulation.seed + k;
+              if (!a->quiet)
+                std::fprintf(stderr, "drumsim: seed %llu (%d of %d)\n",
+                             static_cast<unsigned long long>(scene.simulation.seed), k + 1,
+                             a->seeds);
+              const Prepared p = prepare_with_progress(scene, true, a->quiet);
+              for (const std::string& b : backends) {
+                if (g_stop.load()) break;
+                compare::RunRecord rec;
+                rec.backend = b;
+                rec.seed_index = k;
+                rec.seed = scene.simulation.seed;
+                rec.dir = b + "/seed" + std::to_string(k);
+                JobOptions o;
+                o.backend = b;
+                o.out_dir = out + "/" + rec.dir;
+                o.threads = a->threads;
+                o.quiet = a->quiet;
+                o.frames = a->frames;
+                o.stop = &g_stop;
+                try {
+                  const std::clock_t c0 = std::clock();
+                  rec.summary = run_job(scene, p, o);
+                  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+                  rec.summary["compare"] =
+                      run_diagnostics(scene, b, o.out_dir, rec.summary, cpu);
+                  if (rec.summary.value("interrupted", false)) in.interrupted = true;
+                } catch (const std::exception& e) {
+                  rec.error = e.what();
+                  failed = true;
+                  std::fprintf(stderr, "\ndrumsim: %s seed %d failed: %s\n", b.c_str(), k,
+                               e.what());
+                }
+                in.runs.push_back(std::move(rec));
+              }
+            }
+            if (g_stop.load()) in.interrupted = true;
+
+            // Bounce checks per backend (seconds each).
+            if (!in.interrupted)
+              for (const std::string& b : backends)
+                in.checks.emplace_back(b, compare::run_bounce_checks(base, b));
+
+            compare::write_report(out, compare::build_report(in));
+            if (!a->quiet)
+              std::fprintf(stderr, "drumsim: wrote %s/compare.md, compare.csv, compare.json\n",
+                           out.c_str());
+            if (in.interrupted) return static_cast<int>(kExitInterrupted);
+            return failed ? static_cast<int>(kExitRuntime) : 0;
+          }};
+}
+
+}  // namespace drumsim

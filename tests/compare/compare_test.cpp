@@ -1,0 +1,153 @@
+// `drumsim compare` end to end on the small drum: both backends, two seeds, 0.2 s each.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// The report's contract: every quantity, for every backend, present (a number or null).
+const std::vector<std::string> kMetrics = {
+    "repose_angle_deg",        "bed_surface_angle_deg",   "bed_centroid_angle_deg",
+    "surface_time_mean_s",     "surface_time_std_s",      "circulation_time_mean_s",
+    "cov",                     "fraction_never_sprayed",  "wall_s",
+    "wall_s_per_simulated_s",  "particle_steps_per_s",    "cpu_s_per_simulated_s",
+    "particle_steps_per_cpu_s", "step_s",                 "max_overlap_ratio"};
+// Quantities compare measures itself: always a number.
+const std::vector<std::string> kAlwaysPresent = {
+    "bed_surface_angle_deg", "bed_centroid_angle_deg", "wall_s", "wall_s_per_simulated_s",
+    "particle_steps_per_s", "step_s"};
+const std::vector<std::string> kChecks = {"drop_rebound_ratio", "drop_restitution",
+                                          "head_on_restitution", "head_on_contact_time_s",
+                                          "head_on_peak_overlap_ratio"};
+const std::vector<std::string> kBackends = {"dem", "bullet"};
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+int run(const std::string& args) {
+  const std::string cmd = std::string(DRUMSIM_BINARY) + " " + args + " > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+void check_files(const fs::path& dir) {
+  for (const char* f : {"compare.md", "compare.csv", "compare.json"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  for (const std::string& b : kBackends)
+    for (int k : {0, 1}) EXPECT_TRUE(fs::exists(dir / b / ("seed" + std::to_string(k)) / "summary.json"));
+}
+
+void check_json(const fs::path& dir) {
+  const json r = json::parse(read(dir / "compare.json"));
+  EXPECT_EQ(r["backends"], json(kBackends));
+  EXPECT_EQ(r["seeds"], 2);
+  ASSERT_EQ(r["runs"].size(), 4u);
+  for (const json& run : r["runs"]) EXPECT_TRUE(run["ok"].get<bool>()) << run.dump();
+  std::map<std::string, json> metrics;
+  for (const json& m : r["metrics"]) metrics[m["key"]] = m;
+  for (const std::string& key : kMetrics) {
+    ASSERT_TRUE(metrics.count(key)) << key;
+    const json& m = metrics[key];
+    for (const std::string& b : kBackends) {
+      const json& s = m["backends"][b];
+      for (const char* f : {"mean", "spread", "n", "values"}) EXPECT_TRUE(s.contains(f)) << key;
+      EXPECT_TRUE(s["mean"].is_number() || s["mean"].is_null()) << key;
+      EXPECT_EQ(s["values"].size(), 2u) << key;
+    }
+    EXPECT_TRUE(m["relative_difference"].contains("bullet")) << key;
+  }
+  for (const std::string& key : kAlwaysPresent)
+    for (const std::string& b : kBackends) {
+      EXPECT_TRUE(metrics[key]["backends"][b]["mean"].is_number()) << key << " " << b;
+      EXPECT_TRUE(metrics[key]["backends"][b]["spread"].is_number()) << key << " " << b;
+    }
+  // A field a run's summary.json has (e.g. the analysis's, once it writes them) is reported.
+  for (const std::string& key : kMetrics)
+    for (const std::string& b : kBackends)
+      for (int k : {0, 1}) {
+        const json s = json::parse(read(dir / b / ("seed" + std::to_string(k)) / "summary.json"));
+        if (s.contains(key) && s[key].is_number() && key != "particle_steps_per_s") {
+          EXPECT_DOUBLE_EQ(metrics[key]["backends"][b]["values"][k].get<double>(),
+                           s[key].get<double>())
+              << key;
+        }
+      }
+  std::map<std::string, json> checks;
+  for (const json& c : r["checks"]) checks[c["key"]] = c;
+  for (const std::string& key : kChecks)
+    for (const std::string& b : kBackends) {
+      ASSERT_TRUE(checks.count(key)) << key;
+      EXPECT_TRUE(checks[key]["backends"][b]["measured"].is_number()) << key << " " << b;
+      EXPECT_TRUE(checks[key]["backends"][b]["target"].is_number()) << key << " " << b;
+    }
+  // Both backends bounce like the scene's e (0.9) within a few per cent.
+  for (const std::string& b : kBackends) {
+    EXPECT_NEAR(checks["drop_restitution"]["backends"][b]["measured"].get<double>(), 0.9, 0.02);
+    EXPECT_NEAR(checks["head_on_restitution"]["backends"][b]["measured"].get<double>(), 0.9,
+                0.02);
+  }
+}
+
+void check_csv_and_markdown(const fs::path& dir) {
+  const std::string csv = read(dir / "compare.csv");
+  EXPECT_EQ(csv.rfind("metric,unit,backend,n,mean,spread,relative_difference_vs_dem,", 0), 0u);
+  // (metric, backend) of every data row.
+  std::set<std::pair<std::string, std::string>> rows;
+  std::stringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    std::stringstream cells(line);
+    std::string metric, unit, backend;
+    std::getline(cells, metric, ',');
+    std::getline(cells, unit, ',');
+    std::getline(cells, backend, ',');
+    rows.emplace(metric, backend);
+  }
+  for (const auto* keys : {&kMetrics, &kChecks})
+    for (const std::string& key : *keys)
+      for (const std::string& b : kBackends) EXPECT_TRUE(rows.count({key, b})) << key << " " << b;
+  const std::string md = read(dir / "compare.md");
+  EXPECT_NE(md.find("| quantity | unit | dem | bullet | bullet vs dem |"), std::string::npos);
+  EXPECT_NE(md.find("## Bounce checks"), std::string::npos);
+  EXPECT_NE(md.find("Repose angle"), std::string::npos);
+  EXPECT_NE(md.find("Fraction never sprayed"), std::string::npos);
+  EXPECT_NE(md.find("Particle-steps per wall second"), std::string::npos);
+}
+
+// One run (seconds), then every file, field and row of the report.
+TEST(CompareCli, SmallSceneWritesEveryFileAndField) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("drumsim_compare_test_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  ASSERT_EQ(run("compare " + std::string(DRUMSIM_SOURCE_DIR) +
+                "/scenes/small_drum.toml --backends dem,bullet --seeds 2 --out " + dir.string() +
+                " --set simulation.duration=0.2 --set simulation.settle=0.1"),
+            0);
+  check_files(dir);
+  check_json(dir);
+  check_csv_and_markdown(dir);
+  fs::remove_all(dir);
+}
+
+TEST(CompareCli, UnknownBackendIsAnInputError) {
+  EXPECT_EQ(run("compare " + std::string(DRUMSIM_SOURCE_DIR) +
+                "/scenes/small_drum.toml --backends dem,nosuch --out /tmp/unused_drumsim"),
+            2);
+}
+
+}  // namespace
