@@ -171,7 +171,9 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
 
   v.begin_table("backend", "Backend-specific settings.");
   v.begin_table("bullet", "Bullet rigid-body backend.");
-  v.number("dt", s.bullet.dt, Range::positive(), "s", "Bullet's fixed internal step.");
+  v.number("dt", s.bullet.dt, Range::positive(), "s",
+           "Bullet's longest internal step (each output interval is split into equal steps of at "
+           "most dt); refused when a tablet could move more than its radius in one step.");
   v.integer("solver_iterations", s.bullet.solver_iterations, Range::between(1, 10000),
             "Sequential-impulse solver iterations.");
   v.boolean("split_impulse", s.bullet.split_impulse, "Split-impulse penetration recovery.");
