@@ -69,10 +69,11 @@ constexpr CheckDef kChecks[] = {
      [](const BounceChecks& c) { return c.head_on.hertz_peak_overlap; }},
 };
 
-// A number found for `key` in a run record, or NaN.
+// A number found for `key` in a run record, or NaN: the shallowest level that has the key wins,
+// even when it holds null (a NaN statistic), so a same-named nested field never stands in.
 double find_number(const json& j, const std::string& key, int depth = 0) {
   if (!j.is_object() || depth > 3) return NAN;
-  if (auto it = j.find(key); it != j.end() && it->is_number()) return it->get<double>();
+  if (auto it = j.find(key); it != j.end()) return it->is_number() ? it->get<double>() : NAN;
   for (const auto& [k, v] : j.items())
     if (v.is_object() && k != "compare") {
       const double x = find_number(v, key, depth + 1);

@@ -110,6 +110,7 @@ struct BulletDef {
   double rolling_friction = 0.0;  // Bullet rolling friction [m]
   BulletDrumShape drum_shape = BulletDrumShape::kBoxes;  // how the drum wall is built
   int wall_segments = 72;      // facets around the drum circumference
+  double restitution_threshold_steps = 5.0;  // no restitution below this x |g| dt approach [-]
 };
 
 struct Scene {

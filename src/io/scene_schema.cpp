@@ -183,6 +183,10 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
            "Drum wall: a compound of wall_segments boxes (thick) or a triangle mesh.");
   v.integer("wall_segments", s.bullet.wall_segments, Range::between(8, 4096),
             "Facets around the circumference; the inner polygon's apothem is the drum radius.");
+  v.number("restitution_threshold_steps", s.bullet.restitution_threshold_steps,
+           Range::non_negative(), "-",
+           "Contacts approaching slower than this x |g| dt are resting: no restitution (Bullet "
+           "rebuilds sphere contacts every step and would bounce them each step); 0 = always.");
   v.end_table();
   v.end_table();
 }

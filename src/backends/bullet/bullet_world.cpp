@@ -101,12 +101,14 @@ World::World(const Model& model, const State& state, const BulletDef& def)
                                                          solver_.get(), config_.get());
   world_->setGravity(to_bt(model.gravity));
 
-  // Solver: the scene's iterations; restitution at (almost) every speed; split impulse.
+  // Solver: the scene's iterations; restitution for every impact faster than k |g| dt; split
+  // impulse.
   btContactSolverInfo& info = world_->getSolverInfo();
   info.m_numIterations = def.solver_iterations;
   info.m_splitImpulse = def.split_impulse ? 1 : 0;
   info.m_splitImpulsePenetrationThreshold = kSplitImpulseThreshold;
-  info.m_restitutionVelocityThreshold = kRestitutionThreshold;
+  info.m_restitutionVelocityThreshold =
+      def.restitution_threshold_steps * norm(model.gravity) * def.dt;
   world_->setInternalTickCallback(&World::pre_tick, this, /*isPreTick=*/true);
 
   add_walls(model, def);

@@ -14,8 +14,12 @@
 //   pressed through the end walls within 0.2 s.)
 // - Pair restitution and friction are the scene's values: a combiner returns the wall's value
 //   for tablet-wall contacts and the tablet's for tablet-tablet ones, never a product.
-// - Restitution applies at every approach speed above kRestitutionThreshold (Bullet: 0.2 m/s),
-//   split impulse corrects any penetration deeper than 1 um without adding energy, nothing
+// - Restitution applies to every impact faster than k |g| dt (k =
+//   backend.bullet.restitution_threshold_steps, default 5; Bullet's default is a fixed 0.2 m/s,
+//   which would switch it off for most drum impacts). Slower contacts are resting contacts:
+//   Bullet rebuilds every sphere-sphere contact each step, so without the threshold a bed at
+//   rest is bounced with e every step and flows like a liquid at large dt (docs/bullet.md).
+//   Split impulse corrects any penetration deeper than 1 um without adding energy; nothing
 //   sleeps.
 // - The drum has no motion state: a pre-tick callback sets its pose (angle omega t at the start
 //   of the step) and its velocity (omega about +z) before each internal step, because Bullet
@@ -33,8 +37,6 @@
 
 namespace drumsim::bullet {
 
-// Restitution is dropped below this approach speed [m/s] (resting contacts stay at rest).
-inline constexpr double kRestitutionThreshold = 1e-3;
 // Split impulse takes over for penetrations deeper than this [m].
 inline constexpr double kSplitImpulseThreshold = -1e-6;
 // Broadphase margin and contact breaking threshold, as a fraction of the smallest radius.
