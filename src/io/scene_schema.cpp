@@ -180,12 +180,22 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
 
   v.begin_table("backend", "Backend-specific settings.");
   v.begin_table("bullet", "Bullet rigid-body backend.");
-  v.number("dt", s.bullet.dt, Range::positive(), "s", "Bullet's fixed internal step.");
+  v.number("dt", s.bullet.dt, Range::positive(), "s",
+           "Bullet's longest internal step (each output interval is split into equal steps of at "
+           "most dt); refused when a tablet could move more than its radius in one step.");
   v.integer("solver_iterations", s.bullet.solver_iterations, Range::between(1, 10000),
             "Sequential-impulse solver iterations.");
   v.boolean("split_impulse", s.bullet.split_impulse, "Split-impulse penetration recovery.");
   v.number("rolling_friction", s.bullet.rolling_friction, Range::non_negative(), "m",
            "Bullet rolling friction (a length).");
+  v.choice("drum_shape", as_int(s.bullet.drum_shape), {"boxes", "mesh"},
+           "Drum wall: a compound of wall_segments boxes (thick) or a triangle mesh.");
+  v.integer("wall_segments", s.bullet.wall_segments, Range::between(8, 4096),
+            "Facets around the circumference; the inner polygon's apothem is the drum radius.");
+  v.number("restitution_threshold_steps", s.bullet.restitution_threshold_steps,
+           Range::non_negative(), "-",
+           "Contacts approaching slower than this x |g| dt are resting: no restitution (Bullet "
+           "rebuilds sphere contacts every step and would bounce them each step); 0 = always.");
   v.end_table();
   v.end_table();
 }
