@@ -5,8 +5,10 @@ if(DRUMSIM_BULLET AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bullet/CMakeLists.txt)
   add_subdirectory(bullet)
 endif()
 
+add_subdirectory(liggghts)
+
 add_library(drumsim_backends registry.cpp)
-target_link_libraries(drumsim_backends PUBLIC drumsim_dem)
+target_link_libraries(drumsim_backends PUBLIC drumsim_dem drumsim_liggghts)
 if(TARGET drumsim_bullet)
   target_link_libraries(drumsim_backends PUBLIC drumsim_bullet)
   target_compile_definitions(drumsim_backends PRIVATE DRUMSIM_HAVE_BULLET)

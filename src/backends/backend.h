@@ -1,6 +1,7 @@
 // The narrow interface every solver implements. A backend owns its private solver data (contact
 // history, Bullet world, LIGGGHTS process) and advances the shared State under the shared Model.
 #pragma once
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -11,9 +12,27 @@
 
 namespace drumsim {
 
+// How the LIGGGHTS backend drives its external process (see backends/liggghts/liggghts_backend.h).
+enum class LiggghtsWalls {
+  kPrimitive,  // analytic cylinder + static end-wall meshes with a surface velocity (fast)
+  kMesh,       // the whole drum as an STL mesh turned by fix move/mesh rotate (classic deck)
+};
+
+struct LiggghtsOptions {
+  std::string work_dir;          // deck, data, meshes, dumps and logs go here (created)
+  std::string title;             // scene name, for the deck's comments
+  int procs = 1;                 // MPI processes; > 1 runs `mpirun -np procs liggghts`
+  bool export_only = false;      // write the deck and stop: init() runs nothing, step() throws
+  bool keep_dumps = false;       // keep every dump frame (default: delete each once replayed)
+  LiggghtsWalls walls = LiggghtsWalls::kPrimitive;
+  std::int64_t total_steps = 0;  // steps the runner will take (the deck runs exactly these)
+  std::int64_t frame_every = 0;  // the runner only stops at multiples of this (0 = at the end)
+};
+
 struct BackendOptions {
   int threads = 1;
-  BulletDef bullet;  // used by the Bullet backend only
+  BulletDef bullet;          // used by the Bullet backend only
+  LiggghtsOptions liggghts;  // used by the LIGGGHTS backend only
 };
 
 class Backend {
@@ -34,7 +53,7 @@ class Backend {
   virtual void load(const Model&, BlobReader&) {}
 };
 
-// "dem", "bullet" (when built). Throws InputError for an unknown or unavailable name.
+// "dem", "bullet" (when built), "liggghts" (always; fails in init() when the binary is absent). Throws InputError for an unknown or unavailable name.
 std::unique_ptr<Backend> make_backend(std::string_view name, const BackendOptions& options);
 std::vector<std::string> backend_names();
 

@@ -2,6 +2,7 @@
 
 #include "backends/backend.h"
 #include "backends/dem/dem_backend.h"
+#include "backends/liggghts/liggghts_backend.h"
 #include "core/error.h"
 #ifdef DRUMSIM_HAVE_BULLET
 #include "backends/bullet/bullet_backend.h"
@@ -21,6 +22,8 @@ constexpr Entry kBackends[] = {
     {"bullet",
      [](const BackendOptions& o) -> std::unique_ptr<Backend> { return make_bullet_backend(o); }},
 #endif
+    {"liggghts",
+     [](const BackendOptions& o) -> std::unique_ptr<Backend> { return make_liggghts_backend(o); }},
 };
 }  // namespace
 

@@ -20,10 +20,10 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 Command add_run_command(CLI::App& app) {
   struct Args {
     std::string scene, backend = "dem", out, resume;
-    int threads = 1;
+    int threads = 1, procs = 1;
     std::vector<std::string> sets;
-    bool quiet = false;
-    bool video = false;
+    bool quiet = false, video = false, export_only = false, keep_dumps = false;
+    std::string liggghts_walls = "primitive";
   };
   auto a = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand("run", "Run a scene: settle, rotate, analyse, write outputs");
@@ -31,10 +31,21 @@ Command add_run_command(CLI::App& app) {
   sub->add_option("--resume", a->resume,
                   "Continue the interrupted run in this directory from its checkpoint")
       ->excludes(scene_opt);
-  sub->add_option("--backend", a->backend, "Solver backend: dem | bullet")->capture_default_str();
+  sub->add_option("--backend", a->backend, "Solver backend: dem | bullet | liggghts")->capture_default_str();
   sub->add_option("--out", a->out, "Output directory (default runs/<scene-name>)");
   sub->add_option("--threads", a->threads, "Threads for the DEM kernel")
       ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  sub->add_option("--procs", a->procs, "MPI processes for --backend liggghts")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  sub->add_flag("--export-only", a->export_only,
+                "--backend liggghts: write the deck into <out>/liggghts and stop (run it elsewhere)");
+  sub->add_flag("--keep-dumps", a->keep_dumps,
+                "--backend liggghts: keep every dump frame (default: only the last)");
+  sub->add_option("--liggghts-walls", a->liggghts_walls,
+                  "--backend liggghts: primitive (analytic cylinder) | mesh (rotating STL)")
+      ->check(CLI::IsMember({"primitive", "mesh"}))
       ->capture_default_str();
   sub->add_option("--set", a->sets, "Override a scene key: key.path=value (repeatable)");
   sub->add_flag("--quiet,-q", a->quiet, "No progress or informational output");
@@ -51,6 +62,10 @@ Command add_run_command(CLI::App& app) {
             o.threads = a->threads;
             o.quiet = a->quiet;
             o.video = a->video;
+            o.procs = a->procs;
+            o.export_only = a->export_only;
+            o.keep_dumps = a->keep_dumps;
+            o.liggghts_walls = a->liggghts_walls;
             o.stop = &g_stop;
             Scene scene;
             Prepared p;
@@ -70,6 +85,14 @@ Command add_run_command(CLI::App& app) {
             std::signal(SIGTERM, on_signal);
             if (a->resume.empty()) p = prepare_with_progress(scene, true, a->quiet);
             const nlohmann::json s = run_job(scene, p, o, a->resume.empty() ? nullptr : &payload);
+            if (o.export_only) {
+              if (!a->quiet)
+                std::fprintf(stderr,
+                             "drumsim: wrote the LIGGGHTS deck to %s (run it there with ./run.sh "
+                             "<processes>; docs/liggghts.md)\n",
+                             s["liggghts_dir"].get<std::string>().c_str());
+              return 0;
+            }
             if (s.value("interrupted", false)) {
               std::fprintf(stderr, "\ndrumsim: interrupted at t = %.4f s; %s\n",
                            s["time_s"].get<double>(),

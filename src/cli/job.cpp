@@ -3,11 +3,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <numeric>
 
 #include "backends/backend.h"
+#include "backends/liggghts/deck.h"
 #include "cli/observers.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -101,6 +104,31 @@ class CheckpointObserver final : public RunObserver {
   int written_ = 0;
 };
 
+// What the LIGGGHTS backend must know of the run ahead: its length and where the runner stops
+// (every multiple of an observer's interval), counted as run_rotation counts them.
+LiggghtsOptions liggghts_options(const Scene& scene, const Model& model, const JobOptions& o,
+                                 const std::vector<RunObserver*>& observers) {
+  LiggghtsOptions l;
+  l.work_dir = o.out_dir + "/liggghts";
+  l.title = scene.name;
+  l.procs = o.procs;
+  l.export_only = o.export_only;
+  l.keep_dumps = o.keep_dumps;
+  if (o.liggghts_walls == "primitive")
+    l.walls = LiggghtsWalls::kPrimitive;
+  else if (o.liggghts_walls == "mesh")
+    l.walls = LiggghtsWalls::kMesh;
+  else
+    throw InputError("--liggghts-walls: expected primitive or mesh, got '" + o.liggghts_walls +
+                     "'");
+  l.total_steps = std::max<std::int64_t>(1, std::llround(scene.simulation.duration / model.dt));
+  for (const RunObserver* obs : observers)
+    if (obs->interval() > 0)
+      l.frame_every = std::gcd(l.frame_every,
+                               std::max<std::int64_t>(1, std::llround(obs->interval() / model.dt)));
+  return l;
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prepared& prepared,
@@ -128,12 +156,8 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   const std::string dir = o.out_dir;
   Model model = prepared.model;
   State state = prepared.state;
-
-  BackendOptions bopt;
-  bopt.threads = o.threads;
-  bopt.bullet = scene.bullet;
-  auto backend = make_backend(o.backend, bopt);
-  backend->init(model, state);
+  if (o.backend != "liggghts" && (o.export_only || o.procs != 1 || o.keep_dumps))
+    throw InputError("--procs, --export-only and --keep-dumps are for --backend liggghts");
 
   // The scene and the packing first: a resume needs them, and they document a failed run.
   if (!resume) {
@@ -141,8 +165,33 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
     write_initial_csv(dir + "/initial.csv", prepared.state, prepared.model);
   }
 
+  // Observers before the backend: LIGGGHTS dumps exactly where they will sample.
   ObserverSet observers = make_observers(scene, model, dir, o, resume != nullptr);
   std::vector<RunObserver*> list = observers.list();
+  BackendOptions bopt;
+  bopt.threads = o.threads;
+  bopt.bullet = scene.bullet;
+  if (o.backend == "liggghts") bopt.liggghts = liggghts_options(scene, model, o, list);
+  auto backend = make_backend(o.backend, bopt);
+  backend->init(model, state);
+
+  // Export only: the deck is written; record where and stop before rotating.
+  if (o.export_only) {
+    nlohmann::json summary;
+    summary["scene"] = scene.name;
+    summary["backend"] = std::string(backend->name());
+    summary["exported_only"] = true;
+    summary["liggghts_dir"] = bopt.liggghts.work_dir;
+    summary["n_tablets"] = model.n;
+    summary["dt_s"] = model.dt;
+    summary["steps"] = bopt.liggghts.total_steps;
+    summary["frame_every_steps"] = bopt.liggghts.frame_every;
+    summary["liggghts_dumps"] = "liggghts/post/dump.<step>.liggghts";  // t = step * dt_s
+    summary["liggghts_id_offset"] = liggghts::kIdOffset;  // LIGGGHTS atom id = tablet id + this
+    write_file_atomic(dir + "/summary.json", summary.dump(2) + "\n");
+    return summary;
+  }
+
   bool checkpointable = backend->can_checkpoint();
   std::string blocker = checkpointable ? "" : "the " + std::string(backend->name()) + " backend";
   for (RunObserver* ob : list)
@@ -208,6 +257,10 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   summary["wall_s"] = stats.wall_s;
   summary["particle_steps_per_s"] = stats.particle_steps_per_s;
   summary["threads"] = o.threads;
+  if (o.backend == "liggghts") {
+    summary["procs"] = o.procs;
+    summary["liggghts_dir"] = bopt.liggghts.work_dir;
+  }
   summary["interrupted"] = stats.interrupted;
   summary["settled"] = prepared.settle.performed;
   summary["settle_time_s"] = prepared.settle.time;

@@ -16,6 +16,10 @@ struct JobOptions {
   std::string backend = "dem";
   std::string out_dir;
   int threads = 1;
+  int procs = 1;             // LIGGGHTS: MPI processes
+  bool export_only = false;  // LIGGGHTS: write the deck into <out_dir>/liggghts, run nothing
+  bool keep_dumps = false;   // LIGGGHTS: keep every dump frame
+  std::string liggghts_walls = "primitive";  // LIGGGHTS: "primitive" | "mesh"
   bool progress = true;
   bool quiet = false;    // no informational lines on stderr
   bool frames = true;    // PNG frames/snapshot when the renderer is built

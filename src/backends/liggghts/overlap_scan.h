@@ -1,0 +1,24 @@
+// The largest overlap in one replayed frame (tablet pairs through a uniform cell grid, and the
+// drum walls), relative to the smaller radius, as the DEM kernel's guard measures it.
+#pragma once
+#include <vector>
+
+#include "core/model.h"
+
+namespace drumsim::liggghts {
+
+struct OverlapScan {
+  double ratio = 0;  // largest overlap / min(R_i, R_j) (wall: / R_i)
+  int i = -1, j = -1;  // rows of the worst pair; j = -1 for a wall
+};
+
+class OverlapScanner {
+ public:
+  // pos: tablet centres (n x 3) in Model order.
+  OverlapScan scan(const Model& model, const double* pos);
+
+ private:
+  std::vector<int> cell_start_, cell_of_, order_, fill_;  // counting-sort cell grid, reused
+};
+
+}  // namespace drumsim::liggghts
