@@ -4,7 +4,8 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libbullet-dev libeigen3-dev libosmesa6-dev
       libpng-dev libgtest-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
-      python3-matplotlib)
+      python3-matplotlib
+      liggghts)  # the LIGGGHTS backend's engine; pulls in mpi-default-bin (mpirun, Open MPI)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,183 @@
+// Running the deck: LIGGGHTS starts on it, its frames are replayed into the State, and the same
+// scene through the DEM kernel stays close over the first milliseconds (same physics; chaos
+// amplifies the small differences later). Export-only, 2 processes, a missing binary, and the
+// `drumsim run` command line.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "backends/backend.h"
+#include "backends/liggghts/deck.h"
+#include "backends/liggghts/process.h"
+#include "core/error.h"
+#include "liggghts_test_util.h"
+
+namespace drumsim {
+namespace {
+
+namespace fs = std::filesystem;
+using test::TempDir;
+
+BackendOptions liggghts_options(const std::string& dir, std::int64_t steps, std::int64_t every,
+                                int procs = 1) {
+  BackendOptions o;
+  o.liggghts.work_dir = dir;
+  o.liggghts.title = "test";
+  o.liggghts.total_steps = steps;
+  o.liggghts.frame_every = every;
+  o.liggghts.procs = procs;
+  return o;
+}
+
+// Median and largest distance between the tablet centres of two states.
+std::pair<double, double> position_gap(const State& a, const State& b) {
+  std::vector<double> d(a.n);
+  for (int i = 0; i < a.n; ++i)
+    d[i] = std::hypot(a.pos[3 * i] - b.pos[3 * i], a.pos[3 * i + 1] - b.pos[3 * i + 1],
+                      a.pos[3 * i + 2] - b.pos[3 * i + 2]);
+  std::sort(d.begin(), d.end());
+  return {d[d.size() / 2], d.back()};
+}
+
+TEST(LiggghtsRun, MissingBinaryIsAnInputErrorSayingHowToInstall) {
+  const Prepared& p = test::default_prepared();
+  TempDir dir("missing");
+  setenv("DRUMSIM_LIGGGHTS", "/nonexistent/liggghts", 1);
+  auto backend = make_backend("liggghts", liggghts_options(dir.str(), 10, 5));
+  try {
+    backend->init(p.model, p.state);
+    ADD_FAILURE() << "init() ran without a LIGGGHTS binary";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("apt-get install liggghts"), std::string::npos)
+        << e.what();
+  }
+  unsetenv("DRUMSIM_LIGGGHTS");
+}
+
+TEST(LiggghtsRun, ExportOnlyWritesTheDeckAndRunsNothing) {
+  const Prepared& p = test::default_prepared();
+  TempDir dir("export");
+  BackendOptions o = liggghts_options(dir.str(), 100, 10);
+  o.liggghts.export_only = true;
+  auto backend = make_backend("liggghts", o);
+  backend->init(p.model, p.state);
+  for (const char* f : {liggghts::kDeckFile, liggghts::kDataFile, liggghts::kRunScript,
+                        "meshes/end_lo.stl", "meshes/end_hi.stl", "post"})
+    EXPECT_TRUE(fs::exists(dir.path / f)) << f;
+  EXPECT_FALSE(fs::exists(dir.path / liggghts::kLogFile));
+  State s = p.state;
+  EXPECT_THROW(backend->step(p.model, s, 10), RunError);
+}
+
+TEST(LiggghtsRun, ReplaysItsFramesAndTracksTheDemKernel) {
+  DRUMSIM_REQUIRE_LIGGGHTS();
+  const Prepared& p = test::default_prepared();
+  TempDir dir("replay");
+  constexpr int kEvery = 30, kFrames = 4;  // 4 frames of 2.6 ms
+  auto lig = make_backend("liggghts", liggghts_options(dir.str(), kEvery * kFrames, kEvery));
+  auto dem = make_backend("dem", BackendOptions{});
+  State ls = p.state, ds = p.state;
+  lig->init(p.model, ls);
+  dem->init(p.model, ds);
+  for (int k = 1; k <= kFrames; ++k) {
+    lig->step(p.model, ls, kEvery);
+    dem->step(p.model, ds, kEvery);
+    EXPECT_EQ(ls.step, k * kEvery);
+    EXPECT_NEAR(ls.time, ds.time, 1e-12);
+    EXPECT_NEAR(ls.drum_angle, ds.drum_angle, 1e-12);
+    // Same physics: within 10 ms the engines agree to a few micrometres (tablet radius 2 mm).
+    const auto [median, worst] = position_gap(ls, ds);
+    EXPECT_LT(median, 5e-6) << "frame " << k;
+    EXPECT_LT(worst, 5e-5) << "frame " << k;
+  }
+  // Quaternions stay unit; spinning tablets turned.
+  double turned = 0;
+  for (int i = 0; i < ls.n; ++i) {
+    const double* q = &ls.quat[4 * i];
+    EXPECT_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1.0, 1e-12);
+    turned = std::max(turned, 1.0 - std::abs(q[0]));
+  }
+  EXPECT_GT(turned, 0.0);
+  EXPECT_GT(lig->max_overlap_ratio(), 0.0);
+  EXPECT_LT(lig->max_overlap_ratio(), 0.5);
+  // Replayed frames are gone except the last; the log is kept.
+  int frames = 0;
+  for (const auto& e : fs::directory_iterator(dir.path / liggghts::kDumpDir)) {
+    ++frames;
+    EXPECT_EQ(e.path().filename(), fs::path(liggghts::dump_path(kEvery * kFrames)).filename());
+  }
+  EXPECT_EQ(frames, 1);
+  EXPECT_TRUE(fs::exists(dir.path / liggghts::kLogFile));
+  State extra = ls;
+  EXPECT_THROW(lig->step(p.model, extra, kEvery), RunError);  // past the end of the run
+}
+
+TEST(LiggghtsRun, TwoProcessesGiveTheSameFramesAsOne) {
+  DRUMSIM_REQUIRE_LIGGGHTS();
+  if (liggghts::find_mpirun().empty()) GTEST_SKIP() << "no mpirun (apt-get install openmpi-bin)";
+  const Prepared& p = test::default_prepared();
+  TempDir d1("np1"), d2("np2");
+  auto one = make_backend("liggghts", liggghts_options(d1.str(), 40, 40, 1));
+  auto two = make_backend("liggghts", liggghts_options(d2.str(), 40, 40, 2));
+  State s1 = p.state, s2 = p.state;
+  one->init(p.model, s1);
+  two->init(p.model, s2);
+  one->step(p.model, s1, 40);
+  two->step(p.model, s2, 40);
+  // Domain decomposition only reorders sums: round-off, far below a micrometre.
+  EXPECT_LT(position_gap(s1, s2).second, 1e-9);
+  std::ifstream log(d2.path / liggghts::kLogFile);
+  std::stringstream text;
+  text << log.rdbuf();
+  EXPECT_NE(text.str().find("on 2 procs"), std::string::npos);
+}
+
+// `drumsim run --backend liggghts`, with and without --export-only.
+int drumsim(const std::string& args) {
+  const std::string cmd = std::string("'") + DRUMSIM_BINARY + "' run '" + DRUMSIM_SOURCE_DIR +
+                          "/scenes/yamane1995.toml' -q " + args + " > /dev/null 2>&1";
+  return std::system(cmd.c_str());
+}
+
+nlohmann::json summary_of(const fs::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  return nlohmann::json::parse(in);
+}
+
+TEST(LiggghtsCli, ExportOnlyWritesTheDeckIntoTheRunDirectory) {
+  TempDir dir("cli-export");
+  ASSERT_EQ(drumsim("--backend liggghts --export-only --out '" + dir.str() +
+                    "' --set simulation.duration=0.05"),
+            0);
+  const auto s = summary_of(dir.path);
+  EXPECT_TRUE(s["exported_only"].get<bool>());
+  EXPECT_EQ(s["steps"].get<std::int64_t>(), std::llround(0.05 / s["dt_s"].get<double>()));
+  // Frames where the runner stops: a divisor of every observer interval (trajectory: 0.05 s).
+  const std::int64_t every = s["frame_every_steps"].get<std::int64_t>();
+  ASSERT_GT(every, 0);
+  EXPECT_EQ(std::llround(0.05 / s["dt_s"].get<double>()) % every, 0);
+  EXPECT_TRUE(fs::exists(dir.path / "liggghts" / liggghts::kDeckFile));
+  EXPECT_TRUE(fs::exists(dir.path / "initial.csv"));
+  EXPECT_FALSE(fs::exists(dir.path / "trajectory.csv"));
+  EXPECT_NE(drumsim("--export-only --out '" + dir.str() + "/dem'"), 0);  // dem has no deck
+}
+
+TEST(LiggghtsCli, RunWritesTheUsualOutputsFromLiggghtsFrames) {
+  DRUMSIM_REQUIRE_LIGGGHTS();
+  TempDir dir("cli-run");
+  ASSERT_EQ(drumsim("--backend liggghts --out '" + dir.str() +
+                    "' --set simulation.duration=0.02 --set output.trajectory_interval=0.01"),
+            0);
+  const auto s = summary_of(dir.path);
+  EXPECT_EQ(s["backend"], "liggghts");
+  EXPECT_EQ(s["trajectory_frames"].get<int>(), 3);  // t = 0, 0.01, 0.02
+  EXPECT_FALSE(s["interrupted"].get<bool>());
+  EXPECT_TRUE(fs::exists(dir.path / "liggghts" / liggghts::kLogFile));
+}
+
+}  // namespace
+}  // namespace drumsim
