@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# LIGGGHTS on drumsim's default scene: particle-steps per second at 1 and 2 MPI processes, with
+# LIGGGHTS' own timing breakdown, for comparison with the DEM kernel on the same scene and dt.
+#
+#   bench/liggghts_bench.sh [seconds of rotation, default 2] [walls: primitive|mesh|both]
+#
+# drumsim settles the bed and writes the deck (`drumsim run --backend liggghts --export-only`,
+# same auto dt as `drumsim run`); the deck then runs with dumps only at its first and last step,
+# so the figures are the engine's. Loop time and the Pair/Neigh/Comm/Outpt/Other shares come
+# from LIGGGHTS' log (LIGGGHTS 3.8 counts fixes, i.e. walls, gravity and integration, in
+# "Other"). Wall time includes start-up (reading the data file and meshes). (The screen output
+# goes to a file: LIGGGHTS 3.8 crashes reading a mesh with -screen none.)
+# Environment: DRUMSIM (default build/src/cli/drumsim), LIGGGHTS (default liggghts), MPIRUN
+# (default mpirun), PROCS (default "1 2"), SCENE (default scenes/yamane1995.toml), KEEP=1 keeps
+# the work directory. The machine is shared: the load average is printed with the figures.
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+duration=${1:-2}
+walls=${2:-both}
+drumsim=${DRUMSIM:-$here/build/src/cli/drumsim}
+liggghts=${LIGGGHTS:-liggghts}
+mpirun=${MPIRUN:-mpirun}
+scene=${SCENE:-$here/scenes/yamane1995.toml}
+procs_list=${PROCS:-1 2}
+
+command -v "$liggghts" > /dev/null || { echo "no liggghts: apt-get install liggghts" >&2; exit 2; }
+[ -x "$drumsim" ] || { echo "no drumsim at $drumsim: build first (cmake, make)" >&2; exit 2; }
+work=$(mktemp -d "${TMPDIR:-/tmp}/drumsim-liggghts-bench.XXXXXX")
+[ "${KEEP:-0}" = 1 ] || trap 'rm -rf "$work"' EXIT
+
+mpi_flags=()
+if "$mpirun" --version 2>&1 | grep -q "Open MPI"; then
+  mpi_flags+=(--oversubscribe)
+  [ "$(id -u)" -eq 0 ] && mpi_flags+=(--allow-run-as-root)
+fi
+
+case "$walls" in both) wall_list="primitive mesh" ;; *) wall_list=$walls ;; esac
+
+echo "# LIGGGHTS bench: $(basename "$scene"), ${duration} s of rotation; $(nproc) cores," \
+     "load average $(cut -d' ' -f1-3 /proc/loadavg)"
+printf "%-10s %5s %7s %6s %8s %8s %14s %14s %6s %6s %6s %6s %6s\n" walls procs steps atoms \
+  loop_s wall_s "Mpst/s(loop)" "Mpst/s(wall)" Pair% Neigh% Comm% Outpt% Other%
+for w in $wall_list; do
+  out=$work/$w
+  "$drumsim" run "$scene" -q --backend liggghts --export-only --liggghts-walls "$w" \
+    --out "$out" --set simulation.duration="$duration"
+  deck=$out/liggghts
+  # Engine figures: dump only at the first and the last step.
+  steps=$(awk '/^variable nsteps/ {print $4}' "$deck/in.drumsim")
+  sed -i "s/^variable dumpevery  equal [0-9]*/variable dumpevery  equal $steps/" "$deck/in.drumsim"
+  for np in $procs_list; do
+    log=log.np$np
+    t0=$(date +%s.%N)
+    if [ "$np" -gt 1 ]; then
+      (cd "$deck" && "$mpirun" -np "$np" "${mpi_flags[@]}" "$liggghts" -in in.drumsim \
+        -log "$log" -echo none -screen "screen.np$np")
+    else
+      (cd "$deck" && "$liggghts" -in in.drumsim -log "$log" -echo none -screen "screen.np$np")
+    fi
+    t1=$(date +%s.%N)
+    awk -v w="$w" -v np="$np" -v wall="$(echo "$t1 - $t0" | bc -l)" '
+      /^Loop time of/ { loop = $4; steps = $9; atoms = $12 }
+      /^Pair  time/   { pair = $6 }  /^Neigh time/ { neigh = $6 }  /^Comm  time/ { comm = $6 }
+      /^Outpt time/   { outp = $6 }  /^Other time/ { other = $6 }
+      END {
+        gsub(/[()]/, "", pair); gsub(/[()]/, "", neigh); gsub(/[()]/, "", comm);
+        gsub(/[()]/, "", outp); gsub(/[()]/, "", other);
+        printf "%-10s %5d %7d %6d %8.3f %8.3f %14.3f %14.3f %6.1f %6.1f %6.1f %6.1f %6.1f\n",
+               w, np, steps, atoms, loop, wall, atoms * steps / loop * 1e-6,
+               atoms * steps / wall * 1e-6, pair, neigh, comm, outp, other
+      }' "$deck/$log"
+  done
+done
