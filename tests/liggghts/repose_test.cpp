@@ -40,6 +40,7 @@ double principal_axis_deg(const State& s) {
 
 class AngleObserver final : public RunObserver {
  public:
+  const char* name() const override { return "repose-angle"; }
   double interval() const override { return 0.05; }
   void on_sample(const Model&, const State& s) override {
     time.push_back(s.time);
