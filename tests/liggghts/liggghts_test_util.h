@@ -24,6 +24,26 @@ inline Scene default_scene(const std::vector<std::string>& sets = {}) {
   return load_scene(std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml", sets);
 }
 
+// Three tablets at rest near the bottom of the default drum, unsettled: for tests that only
+// write or refuse a deck.
+struct Tiny {
+  Model model;
+  State state;
+};
+inline Tiny tiny_bed() {
+  const std::vector<double> radius = {0.002, 0.002, 0.002};
+  Tiny t;
+  t.model = compile_model(default_scene(), radius, 8.5e-5);
+  TabletSet set;
+  set.id = {0, 1, 2};
+  set.radius = radius;
+  set.pos = {0.0, -0.027, 0.0, 0.0045, -0.0265, 0.0, -0.0045, -0.0265, 0.0};
+  set.vel.assign(9, 0.0);
+  set.omega.assign(9, 0.0);
+  t.state = make_state(set);
+  return t;
+}
+
 // A fresh directory under the system temp dir, removed with its contents at scope exit.
 struct TempDir {
   std::filesystem::path path;

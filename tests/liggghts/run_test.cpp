@@ -44,7 +44,7 @@ std::pair<double, double> position_gap(const State& a, const State& b) {
 }
 
 TEST(LiggghtsRun, MissingBinaryIsAnInputErrorSayingHowToInstall) {
-  const Prepared& p = test::default_prepared();
+  const test::Tiny p = test::tiny_bed();
   TempDir dir("missing");
   setenv("DRUMSIM_LIGGGHTS", "/nonexistent/liggghts", 1);
   auto backend = make_backend("liggghts", liggghts_options(dir.str(), 10, 5));
@@ -59,7 +59,7 @@ TEST(LiggghtsRun, MissingBinaryIsAnInputErrorSayingHowToInstall) {
 }
 
 TEST(LiggghtsRun, ExportOnlyWritesTheDeckAndRunsNothing) {
-  const Prepared& p = test::default_prepared();
+  const test::Tiny p = test::tiny_bed();
   TempDir dir("export");
   BackendOptions o = liggghts_options(dir.str(), 100, 10);
   o.liggghts.export_only = true;
@@ -136,10 +136,12 @@ TEST(LiggghtsRun, TwoProcessesGiveTheSameFramesAsOne) {
   EXPECT_NE(text.str().find("on 2 procs"), std::string::npos);
 }
 
-// `drumsim run --backend liggghts`, with and without --export-only.
+// `drumsim run --backend liggghts`, with and without --export-only, on a sparse bed (5 % fill,
+// ~150 tablets) so that settling is quick.
 int drumsim(const std::string& args) {
   const std::string cmd = std::string("'") + DRUMSIM_BINARY + "' run '" + DRUMSIM_SOURCE_DIR +
-                          "/scenes/yamane1995.toml' -q " + args + " > /dev/null 2>&1";
+                          "/scenes/yamane1995.toml' -q --set tablets.fill=0.05 " + args +
+                          " > /dev/null 2>&1";
   return std::system(cmd.c_str());
 }
 
