@@ -11,8 +11,10 @@
 # "Other"). Wall time includes start-up (reading the data file and meshes). (The screen output
 # goes to a file: LIGGGHTS 3.8 crashes reading a mesh with -screen none.)
 # Environment: DRUMSIM (default build/src/cli/drumsim), LIGGGHTS (default liggghts), MPIRUN
-# (default mpirun), PROCS (default "1 2"), SCENE (default scenes/yamane1995.toml), KEEP=1 keeps
-# the work directory. The machine is shared: the load average is printed with the figures.
+# (default mpirun), PROCS (default "1 2"), SCENE (default scenes/yamane1995.toml), REPEAT
+# (default 1: runs per configuration, the fastest is printed), KEEP=1 keeps the work directory,
+# DEM_BENCH=0 skips the DEM kernel's reference lines at the end.
+# The machine may be shared: the load average is printed with the figures.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 duration=${1:-2}
@@ -22,6 +24,7 @@ liggghts=${LIGGGHTS:-liggghts}
 mpirun=${MPIRUN:-mpirun}
 scene=${SCENE:-$here/scenes/yamane1995.toml}
 procs_list=${PROCS:-1 2}
+repeat=${REPEAT:-1}
 
 command -v "$liggghts" > /dev/null || { echo "no liggghts: apt-get install liggghts" >&2; exit 2; }
 [ -x "$drumsim" ] || { echo "no drumsim at $drumsim: build first (cmake, make)" >&2; exit 2; }
@@ -49,16 +52,25 @@ for w in $wall_list; do
   steps=$(awk '/^variable nsteps/ {print $4}' "$deck/in.drumsim")
   sed -i "s/^variable dumpevery  equal [0-9]*/variable dumpevery  equal $steps/" "$deck/in.drumsim"
   for np in $procs_list; do
-    log=log.np$np
-    t0=$(date +%s.%N)
-    if [ "$np" -gt 1 ]; then
-      (cd "$deck" && "$mpirun" -np "$np" "${mpi_flags[@]}" "$liggghts" -in in.drumsim \
-        -log "$log" -echo none -screen "screen.np$np")
-    else
-      (cd "$deck" && "$liggghts" -in in.drumsim -log "$log" -echo none -screen "screen.np$np")
-    fi
-    t1=$(date +%s.%N)
-    awk -v w="$w" -v np="$np" -v wall="$(echo "$t1 - $t0" | bc -l)" '
+    best=""
+    for ((r = 1; r <= repeat; r++)); do
+      log=log.np$np.$r
+      t0=$(date +%s.%N)
+      if [ "$np" -gt 1 ]; then
+        (cd "$deck" && "$mpirun" -np "$np" "${mpi_flags[@]}" "$liggghts" -in in.drumsim \
+          -log "$log" -echo none -screen "screen.np$np")
+      else
+        (cd "$deck" && "$liggghts" -in in.drumsim -log "$log" -echo none -screen "screen.np$np")
+      fi
+      t1=$(date +%s.%N)
+      wall=$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')
+      loop=$(awk '/^Loop time of/ {print $4}' "$deck/$log")
+      if [ -z "$best" ] || awk -v a="$loop" -v b="$best_loop" 'BEGIN { exit !(a < b) }'; then
+        best=$log best_loop=$loop best_wall=$wall
+      fi
+    done
+    log=$best
+    awk -v w="$w" -v np="$np" -v wall="$best_wall" '
       /^Loop time of/ { loop = $4; steps = $9; atoms = $12 }
       /^Pair  time/   { pair = $6 }  /^Neigh time/ { neigh = $6 }  /^Comm  time/ { comm = $6 }
       /^Outpt time/   { outp = $6 }  /^Other time/ { other = $6 }
@@ -71,3 +83,11 @@ for w in $wall_list; do
       }' "$deck/$log"
   done
 done
+
+# The DEM kernel on the same scene in the same run, for the ratio (bench/bench_dem.cpp; its own
+# settled packing, same auto dt). DEM_BENCH=0 skips it.
+dem_bench=${DEM_BENCH_BIN:-$here/build/bench/drumsim_bench}
+if [ "${DEM_BENCH:-1}" = 1 ] && [ -x "$dem_bench" ]; then
+  echo "# DEM kernel, same scene and dt ($(basename "$dem_bench") --seconds $duration):"
+  "$dem_bench" "$scene" --seconds "$duration" --threads "$(echo $procs_list | tr ' ' ',')"
+fi

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <numeric>
 #include <thread>
@@ -78,9 +79,14 @@ class LiggghtsBackend final : public Backend {
 
     // Start LIGGGHTS on the deck.
     const std::string exe = find_liggghts();
-    if (exe.empty())
-      throw InputError(std::string("LIGGGHTS is not installed (no `liggghts` on PATH); ") +
+    if (exe.empty()) {
+      const char* env = std::getenv("DRUMSIM_LIGGGHTS");
+      throw InputError((env && *env ? "DRUMSIM_LIGGGHTS=" + std::string(env) +
+                                          " is not an executable; unset it, or "
+                                    : std::string("LIGGGHTS is not installed (no `liggghts` on "
+                                                  "PATH); ")) +
                        kInstallHint);
+    }
     std::string mpirun;
     if (opt_.procs > 1) {
       mpirun = find_mpirun();
