@@ -85,9 +85,16 @@ TEST(LiggghtsDeck, StatesTheContactLawMaterialsAndStep) {
   EXPECT_NEAR(nu[0], 0.3, 1e-12);
   EXPECT_NEAR(e[1], 2.5e5, 1e-6);
   EXPECT_NEAR(nu[1], 0.25, 1e-12);
-  // e and mu per type pair: tablet-tablet from the tablet material, the rest from the wall's.
-  EXPECT_EQ(numbers_after(in, "coefficientRestitution peratomtypepair"),
-            (std::vector<double>{2, 0.9, 0.8, 0.8, 0.8}));
+  // e and mu per type pair: tablet-tablet from the tablet material, the rest from the wall's;
+  // e such that LIGGGHTS' sqrt(5) |ln e| / sqrt(ln^2 e + pi^2) is the model's alpha*.
+  const auto e_pair = numbers_after(in, "coefficientRestitution peratomtypepair");
+  ASSERT_EQ(e_pair.size(), 5u);
+  auto closed_form = [](double e) {
+    return std::sqrt(5.0) * -std::log(e) / std::hypot(std::log(e), std::numbers::pi);
+  };
+  EXPECT_NEAR(closed_form(e_pair[1]), f.model.tablet_tablet.alpha_star, 1e-12);
+  EXPECT_NEAR(closed_form(e_pair[2]), f.model.tablet_wall.alpha_star, 1e-12);
+  EXPECT_EQ(e_pair[2], e_pair[3]);
   EXPECT_EQ(numbers_after(in, "coefficientFriction peratomtypepair"),
             (std::vector<double>{2, 0.3, 0.4, 0.4, 0.4}));
   // Same step, exactly; gravity as magnitude and unit vector.
@@ -98,6 +105,18 @@ TEST(LiggghtsDeck, StatesTheContactLawMaterialsAndStep) {
   EXPECT_EQ(numbers_after(in, "variable dumpevery  equal"), (std::vector<double>{20}));
   // 1000 is a multiple of 20: no extra final dump.
   EXPECT_EQ(in.find("write_dump"), std::string::npos);
+}
+
+TEST(LiggghtsDeck, RestitutionIsTheScenesWithClosedFormCalibration) {
+  const Fixture f = make_fixture({"contact.damping_calibration=\"closed-form\""});
+  const std::string in = file_of(build_deck(f.model, f.state, spec()), kDeckFile);
+  const auto e = numbers_after(in, "coefficientRestitution peratomtypepair");
+  ASSERT_EQ(e.size(), 5u);
+  EXPECT_NEAR(e[1], 0.9, 1e-12);
+  EXPECT_NEAR(e[2], 0.8, 1e-12);
+  // The exact calibration (default) needs a little more damping: e = 0.9 -> 0.8979.
+  const Fixture g = make_fixture();
+  EXPECT_NEAR(liggghts_restitution(g.model.tablet_tablet), 0.8979, 5e-4);
 }
 
 TEST(LiggghtsDeck, PrimitiveCylinderTurnsSoTheContactPointMovesWithTheDrum) {

@@ -116,6 +116,33 @@ TEST(LiggghtsRun, ReplaysItsFramesAndTracksTheDemKernel) {
   EXPECT_THROW(lig->step(p.model, extra, kEvery), RunError);  // past the end of the run
 }
 
+// One tablet thrown at the resting drum's wall without gravity: LIGGGHTS' rebound speed ratio is
+// the scene's restitution (drumsim calibrates the dashpot; the deck passes LIGGGHTS the e that
+// gives the same dashpot). Tolerance 1 %: ~30 steps per contact.
+TEST(LiggghtsRun, WallImpactReboundsWithTheScenesRestitution) {
+  DRUMSIM_REQUIRE_LIGGGHTS();
+  for (const char* e : {"0.9", "0.5"}) {
+    const Scene scene = test::default_scene(
+        {"drum.rpm=0", "world.gravity=[0.0, 0.0, 0.0]", "material.wall.friction=0.0",
+         std::string("material.wall.restitution=") + e});
+    const std::vector<double> radius = {0.002};
+    const Model model = compile_model(scene, radius, 8.7e-5);
+    TabletSet t;
+    t.id = {0};
+    t.radius = radius;
+    t.pos = {0, -0.0279, 0};  // 0.1 mm from the wall
+    t.vel = {0, -0.3, 0};
+    t.omega = {0, 0, 0};
+    State s = make_state(t);
+    TempDir dir(std::string("impact-") + e);
+    auto lig = make_backend("liggghts", liggghts_options(dir.str(), 200, 200));
+    lig->init(model, s);
+    lig->step(model, s, 200);
+    EXPECT_NEAR(s.vel[1] / 0.3, std::atof(e), 0.01 * std::atof(e)) << "e = " << e;
+    EXPECT_NEAR(s.vel[0], 0.0, 1e-12);
+  }
+}
+
 TEST(LiggghtsRun, TwoProcessesGiveTheSameFramesAsOne) {
   DRUMSIM_REQUIRE_LIGGGHTS();
   if (liggghts::find_mpirun().empty()) GTEST_SKIP() << "no mpirun (apt-get install openmpi-bin)";

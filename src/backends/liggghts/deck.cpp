@@ -170,6 +170,14 @@ Walls wall_commands(const Model& m, const DeckSpec& spec) {
 
 }  // namespace
 
+double liggghts_restitution(const PairLaw& law) {
+  // LIGGGHTS: beta = ln e / sqrt(ln^2 e + pi^2), dashpot sqrt(5) |beta| with m* (contact-model.md);
+  // drumsim's calibrated alpha* = sqrt(5) |beta|, so ln e = -pi beta / sqrt(1 - beta^2).
+  const double beta = law.alpha_star / std::sqrt(5.0);
+  if (beta >= 1) return 0;
+  return std::exp(-std::numbers::pi * beta / std::sqrt(1 - beta * beta));
+}
+
 double primitive_wall_factor(const Model& m) {
   return m.drum_radius / (m.drum_radius - mean_radius(m));
 }
@@ -193,9 +201,10 @@ void check_supported(const Model& m) {
   if (m.slip_direction != SlipDirection::kSpring)
     refuse("contact.slip_direction = \"velocity\" has no LIGGGHTS equivalent; set \"spring\"");
   for (const PairLaw* law : {&m.tablet_tablet, &m.tablet_wall})
-    if (law->restitution <= 0.05 || law->restitution > 1)
-      refuse("LIGGGHTS needs 0.05 < restitution <= 1 (got " + std::to_string(law->restitution) +
-             ")");
+    if (liggghts_restitution(*law) <= 0.05 || law->restitution > 1)
+      refuse("LIGGGHTS needs 0.05 < coefficientRestitution <= 1; restitution " +
+             std::to_string(law->restitution) + " calibrates to " +
+             std::to_string(liggghts_restitution(*law)));
   const Materials mat = recover_materials(m);
   for (double nu : {mat.nu_tablet, mat.nu_wall})
     if (!(nu >= -1e-12 && nu <= 0.5 + 1e-12))
@@ -244,7 +253,9 @@ std::vector<DeckFile> build_deck(const Model& m, const State& s, const DeckSpec&
   appendf(in, "read_data       %s\n\n", kDataFile);
   appendf(in, "neighbor        %.17g bin\nneigh_modify    delay 0\n\n", 0.2 * m.r_max);
   in += "# Materials: E and nu per type; e and mu per type pair (tablet-tablet from the tablet\n"
-        "# material, tablet-wall from the wall material). LIGGGHTS forms E*, G* as drumsim does.\n";
+        "# material, tablet-wall from the wall material). LIGGGHTS forms E*, G* as drumsim does.\n"
+        "# coefficientRestitution is the e whose LIGGGHTS damping equals drumsim's calibrated\n"
+        "# dashpot alpha* (contact.damping_calibration), so impacts rebound alike in both.\n";
   appendf(in, "fix m1 all property/global youngsModulus peratomtype %.15g %.15g\n", mat.e_tablet,
           mat.e_wall);
   appendf(in, "fix m2 all property/global poissonsRatio peratomtype %.15g %.15g\n",
@@ -252,7 +263,8 @@ std::vector<DeckFile> build_deck(const Model& m, const State& s, const DeckSpec&
   appendf(in,
           "fix m3 all property/global coefficientRestitution peratomtypepair 2 %.15g %.15g "
           "%.15g %.15g\n",
-          tt.restitution, tw.restitution, tw.restitution, tw.restitution);
+          liggghts_restitution(tt), liggghts_restitution(tw), liggghts_restitution(tw),
+          liggghts_restitution(tw));
   appendf(in,
           "fix m4 all property/global coefficientFriction peratomtypepair 2 %.15g %.15g %.15g "
           "%.15g\n\n",

@@ -4,7 +4,8 @@
 //
 // Physics mapping (reference/contact-model.md; docs/liggghts.md has the full table):
 //   tablets = atom type 1, walls = atom type 2; E, nu per type; e, mu per type pair
-//   (tablet-tablet from the tablet material, tablet-wall from the wall material);
+//   (tablet-tablet from the tablet material, tablet-wall from the wall material; e is the value
+//   whose LIGGGHTS damping equals drumsim's calibrated alpha*, see liggghts_restitution);
 //   `pair_style gran model hertz tangential history limitForce on` = our normal law (alpha* =
 //   sqrt(5) beta with m*) and the Mindlin spring with eta_t = 2 sqrt(5/6) |beta| sqrt(m* k_t);
 //   `fix nve/sphere` = our velocity Verlet; same dt, gravity, initial positions and velocities.
@@ -64,6 +65,10 @@ void write_deck(const std::vector<DeckFile>& files, const std::string& dir);
 
 // "post/dump.0000001234.liggghts": the frame LIGGGHTS writes at `step` (relative path).
 std::string dump_path(std::int64_t step);
+
+// The coefficientRestitution LIGGGHTS needs so that its closed-form damping ratio equals the
+// pair law's calibrated alpha* (= the scene's e with contact.damping_calibration = closed-form).
+double liggghts_restitution(const PairLaw& law);
 
 // The wall speed-up factor R_d / (R_d - mean radius) the primitive cylinder is turned with.
 double primitive_wall_factor(const Model& model);
