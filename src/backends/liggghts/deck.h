@@ -37,7 +37,7 @@ inline constexpr const char* kDumpDir = "post";
 inline constexpr int kDumpPad = 10;        // digits of the step in dump file names
 inline constexpr int kTabletType = 1;
 inline constexpr int kWallType = 2;
-inline constexpr int kDumpDigits = 10;     // significant digits of dumped reals
+inline constexpr int kDumpDigits = 17;     // significant digits of dumped reals (exact doubles)
 
 struct DeckSpec {
   std::string title;              // scene name, for comments

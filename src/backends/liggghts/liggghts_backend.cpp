@@ -10,10 +10,10 @@
 #include <thread>
 
 #include "backends/liggghts/deck.h"
-#include "backends/liggghts/dump_frame.h"
 #include "backends/liggghts/overlap_scan.h"
 #include "backends/liggghts/process.h"
 #include "core/error.h"
+#include "io/lammps_dump.h"
 
 namespace drumsim {
 namespace {
@@ -143,7 +143,7 @@ class LiggghtsBackend final : public Backend {
   void replay_frame(const Model& model, State& s, std::int64_t target) {
     const std::string file = frame_file(target);
     bool seen = false;
-    read_dump_frames(file, [&](const Frame& f, std::int64_t) {
+    auto on_frame = [&](const Frame& f) {
       if (static_cast<int>(f.id.size()) != s.n || f.vel.empty() || f.omega.empty())
         throw RunError(file + ": expected " + std::to_string(s.n) +
                        " tablets with velocities, got " + std::to_string(f.id.size()));
@@ -162,7 +162,12 @@ class LiggghtsBackend final : public Backend {
         }
       }
       seen = true;
-    });
+    };
+    try {
+      read_lammps_dump(file, on_frame);  // frames come sorted by id
+    } catch (const InputError& e) {
+      throw RunError(std::string("liggghts wrote a malformed frame: ") + e.what());
+    }
     if (!seen) throw RunError(file + ": no frame in the file");
 
     // Orientation: trapezoid rule on the angular velocity between the two frames.

@@ -9,8 +9,9 @@
 //           every frame_every steps (the greatest common divisor of the observers' intervals,
 //           which is where the runner stops) and at the last step.
 //   step(n) waits until the frame of the target step is complete (the next frame exists or the
-//           process has ended), reads it and writes positions, velocities and angular
-//           velocities into the State; time, step and drum angle advance as in the DEM kernel.
+//           process has ended), reads it (io/lammps_dump.h) and writes positions, velocities
+//           and angular velocities into the State; time, step and drum angle advance as in the
+//           DEM kernel.
 //           Observers therefore see exactly the frames LIGGGHTS produced, while LIGGGHTS keeps
 //           computing ahead. Orientations, which LIGGGHTS does not track for spheres, are
 //           integrated from the replayed angular velocities (trapezoid rule between frames).
