@@ -53,7 +53,8 @@ class Backend {
   virtual void load(const Model&, BlobReader&) {}
 };
 
-// "dem", "bullet" (when built), "liggghts" (always; fails in init() when the binary is absent). Throws InputError for an unknown or unavailable name.
+// "dem", "bullet" (when built), "liggghts" (always built; its init() fails when the binary is
+// absent). Throws InputError for an unknown or unavailable name.
 std::unique_ptr<Backend> make_backend(std::string_view name, const BackendOptions& options);
 std::vector<std::string> backend_names();
 
