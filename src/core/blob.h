@@ -53,7 +53,7 @@ class BlobReader {
     const auto n = get<std::uint64_t>();
     if (n > (size_ - pos_) / sizeof(T)) fail();
     v.resize(n);
-    std::memcpy(v.data(), data_ + pos_, n * sizeof(T));
+    if (n) std::memcpy(v.data(), data_ + pos_, n * sizeof(T));  // data() may be null when empty
     pos_ += n * sizeof(T);
   }
   std::string get_string() {
