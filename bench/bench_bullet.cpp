@@ -131,13 +131,13 @@ int main(int argc, char** argv) {
       BackendOptions o;
       o.bullet = scene.bullet;
       auto backend = make_backend(dem ? "dem" : "bullet", o);
-      backend->init(model, s);
       std::vector<double> cen, sur;
       double excursion = -1;
       int out = 0;
       std::string error;
       const std::clock_t c0 = std::clock();
       try {
+        backend->init(model, s);
         for (int c = 0; c < chunks; ++c) {
           backend->step(model, s, chunk);
           for (int i = 0; i < s.n; ++i) {

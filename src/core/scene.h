@@ -107,7 +107,7 @@ struct RenderDef {
 enum class BulletDrumShape { kBoxes, kMesh };
 
 struct BulletDef {
-  double dt = 1.0e-4;          // Bullet's internal fixed step [s]
+  double dt = 5.0e-4;          // Bullet's longest internal step [s]
   int solver_iterations = 20;
   bool split_impulse = true;
   double rolling_friction = 0.0;  // Bullet rolling friction [m]

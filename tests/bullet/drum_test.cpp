@@ -152,7 +152,7 @@ TEST(BulletDrum, Deterministic) {
   EXPECT_EQ(std::memcmp(a.quat.data(), b.quat.data(), a.quat.size() * sizeof(double)), 0);
 }
 
-// Each step(n) advances exactly n model steps although Bullet's step (1e-4 s) is not a multiple
+// Each step(n) advances exactly n model steps although Bullet's step (5e-4 s) is not a multiple
 // of model.dt, and a lone tablet is dragged up the rising side by the wall: the drum's velocity
 // reaches the solver (Bullet recomputes a kinematic velocity only per stepSimulation call).
 TEST(BulletDrum, TimeMappingAndWallDrag) {
