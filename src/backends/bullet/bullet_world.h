@@ -9,7 +9,8 @@
 //   of the wall and lets a resting contact keep its warm start. But Bullet subtracts the
 //   remaining gap / dt from the restitution bounce, so a tablet dropped on a plane would hardly
 //   rebound (measured h1/h0 = 1e-5 instead of e^2 = 0.81). Before each solve, a contact whose
-//   gap closes within the step is therefore set to touching: it bounces with exactly e v.
+//   gap closes within the step is therefore set to touching (it bounces with exactly e v), and
+//   one that stays open gets no restitution, only the speculative limit.
 //   (Without speculative contacts, i.e. threshold 0, the restitution is right but tablets are
 //   pressed through the end walls within 0.2 s.)
 // - Pair restitution and friction are the scene's values: a combiner returns the wall's value
