@@ -58,6 +58,8 @@ if(DRUMSIM_RENDER AND EXISTS ${PROJECT_SOURCE_DIR}/src/render/CMakeLists.txt)
   add_subdirectory(src/render)
 endif()
 add_subdirectory(src/cli)
+add_subdirectory(src/sweep)
+target_link_libraries(drumsim PRIVATE drumsim_sweep)
 
 if(DRUMSIM_TESTS)
   enable_testing()

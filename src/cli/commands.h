@@ -17,5 +17,6 @@ Command add_analyze_command(CLI::App& app);
 #ifdef DRUMSIM_HAVE_RENDER
 Command add_render_command(CLI::App& app);
 #endif
+Command add_sweep_command(CLI::App& app);
 
 }  // namespace drumsim

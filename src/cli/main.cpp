@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
 #ifdef DRUMSIM_HAVE_RENDER
   commands.push_back(add_render_command(app));
 #endif
+  commands.push_back(add_sweep_command(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

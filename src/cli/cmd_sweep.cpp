@@ -1,0 +1,158 @@
+// `drumsim sweep STUDY`: the paper's whole study in one command (issue 7). Runs every case of a
+// study file with a worker pool, resumable, and writes results.csv, study.json and the plots.
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "backends/backend.h"
+#include "cli/commands.h"
+#include "cli/job.h"
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "sim/runner.h"
+#include "sweep/plots.h"
+#include "sweep/results.h"
+#include "sweep/study.h"
+#include "sweep/sweep_runner.h"
+
+namespace drumsim {
+namespace {
+
+std::atomic<bool> g_sweep_stop{false};
+
+// First SIGINT/SIGTERM: stop cleanly (running jobs checkpoint). Second: leave at once.
+extern "C" void on_sweep_signal(int) {
+  if (g_sweep_stop.exchange(true)) _exit(kExitInterrupted);
+}
+
+// Whether this build and machine can run a backend; `why` says why not.
+bool backend_available(const std::string& name, std::string& why) {
+  const std::vector<std::string> built = backend_names();
+  if (std::find(built.begin(), built.end(), name) == built.end()) {
+    why = "not built into this drumsim";
+    return false;
+  }
+  return true;
+}
+
+int plots(const std::string& dir, bool quiet, bool required) {
+  const PlotResult p = make_plots(dir, quiet);
+  if (p.status == PlotStatus::kOk) {
+    if (!quiet) std::fprintf(stderr, "drumsim sweep: plots in %s/plots\n", dir.c_str());
+    return kExitOk;
+  }
+  std::fprintf(stderr, "drumsim sweep: %s: %s\n",
+               required ? "error" : "warning: plots skipped", p.message.c_str());
+  if (p.status == PlotStatus::kFailed || required) return kExitRuntime;
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_sweep_command(CLI::App& app) {
+  struct Args {
+    std::string study, out, plots_only;
+    int jobs = 1;
+    std::vector<std::string> sets, backends;
+    bool quiet = false, no_plots = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand(
+      "sweep", "Run a study (a grid of cases over a base scene): results.csv and plots");
+  auto* study_opt = sub->add_option("study", a->study, "Study file (TOML, docs/study-format.md)");
+  sub->add_option("--plots-only", a->plots_only,
+                  "Only redraw the plots of an existing sweep directory")
+      ->excludes(study_opt);
+  sub->add_option("--jobs,-j", a->jobs, "Runs at a time (each single-threaded)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  sub->add_option("--out", a->out, "Output directory (default runs/studies/<study-name>)");
+  sub->add_option("--set", a->sets,
+                  "Override for every case: a scene key (key.path=value) or study.seeds / "
+                  "study.backends (repeatable)");
+  sub->add_option("--backend", a->backends, "Run only this backend (repeatable)");
+  sub->add_flag("--no-plots", a->no_plots, "Do not draw the plots");
+  sub->add_flag("--quiet,-q", a->quiet, "No progress or informational output");
+  return {sub, [a]() {
+            if (!a->plots_only.empty()) {
+              for (const char* f : {"/study.json", "/results.csv"})
+                if (!std::filesystem::exists(a->plots_only + f))
+                  throw InputError(a->plots_only + f + ": not found (not a sweep directory?)");
+              return plots(a->plots_only, a->quiet, true);
+            }
+            if (a->study.empty()) throw InputError("sweep: give a STUDY file or --plots-only DIR");
+            Study study = load_study(a->study, a->sets, a->backends);
+
+            // Backends this machine cannot run are skipped (an explicitly asked one is an error).
+            std::vector<std::pair<std::string, std::string>> skipped;
+            for (const std::string& b : study.backends) {
+              std::string why;
+              if (backend_available(b, why)) continue;
+              if (!a->backends.empty()) throw InputError("--backend " + b + ": " + why);
+              skipped.emplace_back(b, why);
+              std::fprintf(stderr, "drumsim sweep: warning: skipping backend '%s': %s\n",
+                           b.c_str(), why.c_str());
+            }
+            std::vector<int> selected;
+            for (int k = 0; k < static_cast<int>(study.runs.size()); ++k) {
+              const std::string& b = study.runs[k].backend;
+              if (std::none_of(skipped.begin(), skipped.end(),
+                               [&](const auto& s) { return s.first == b; }))
+                selected.push_back(k);
+            }
+            if (selected.empty()) throw InputError(a->study + ": no runs left on this machine");
+
+            const std::string out = a->out.empty() ? "runs/studies/" + study.name : a->out;
+            ensure_output_dir(out);
+            if (!a->quiet)
+              std::fprintf(stderr,
+                           "drumsim sweep: study '%s': %zu cases, %zu runs (backends x seeds), "
+                           "%d at a time, into %s\n",
+                           study.name.c_str(), study.points.size(), selected.size(), a->jobs,
+                           out.c_str());
+
+            std::signal(SIGINT, on_sweep_signal);
+            std::signal(SIGTERM, on_sweep_signal);
+            SweepOptions so;
+            so.out_dir = out;
+            so.jobs = a->jobs;
+            so.quiet = a->quiet;
+            so.stop = &g_sweep_stop;
+            so.on_ready = [&] {
+              write_file_atomic(out + "/study.json",
+                                study_manifest(study, selected, skipped).dump(2) + "\n");
+            };
+            const std::string csv = out + "/results.csv";
+            const SweepReport r = run_sweep(study, selected, so, [&](const SweepReport& now) {
+              write_results_csv(csv, study, selected, now);
+            });
+            write_results_csv(csv, study, selected, r);
+
+            const int done = r.reused + r.ran;
+            if (!a->quiet)
+              std::fprintf(stderr,
+                           "drumsim sweep: %d of %zu runs done (%d now, %d resumed, %d from "
+                           "before), %d failed, in %s; %s\n",
+                           done, selected.size(), r.ran, r.resumed, r.reused, r.failed,
+                           format_clock(r.wall_s).c_str(), csv.c_str());
+            if (r.stopped) {
+              std::fprintf(stderr,
+                           "drumsim sweep: interrupted; %d runs left (%d checkpointed). Continue "
+                           "with the same command.\n",
+                           r.pending + r.interrupted, r.interrupted);
+              return static_cast<int>(kExitInterrupted);
+            }
+            int code = r.failed > 0 ? kExitRuntime : kExitOk;
+            if (r.failed > 0)
+              std::fprintf(stderr, "drumsim sweep: %d runs failed (see the error column of %s)\n",
+                           r.failed, csv.c_str());
+            if (!a->no_plots && done > 0) code = std::max(code, plots(out, a->quiet, false));
+            return code;
+          }};
+}
+
+}  // namespace drumsim
