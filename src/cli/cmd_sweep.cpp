@@ -39,6 +39,26 @@ bool backend_available(const std::string& name, std::string& why) {
   return true;
 }
 
+// --list: one line per run, longest first is how they will be scheduled.
+void list_runs(const Study& study, const std::vector<int>& selected, const std::string& out) {
+  double total = 0;
+  std::printf("%-36s %-9s %5s %8s %9s %10s  %s\n", "case", "backend", "seed", "tablets",
+              "steps", "work [Gps]", "state");
+  for (int k : selected) {
+    const StudyRun& r = study.runs[k];
+    const std::string dir = out + "/" + r.dir;
+    const char* state = std::filesystem::exists(dir + "/summary.json")    ? "done"
+                        : std::filesystem::exists(dir + "/checkpoint.bin") ? "checkpointed"
+                                                                            : "to do";
+    std::printf("%-36s %-9s %5llu %8d %9.0f %10.3f  %s\n", study.points[r.point].id.c_str(),
+                r.backend.c_str(), static_cast<unsigned long long>(r.seed),
+                r.scene.tablets.count, r.cost / r.scene.tablets.count, r.cost * 1e-9, state);
+    total += r.cost;
+  }
+  std::printf("%zu runs, %.2f G particle-steps of rotation in all\n", selected.size(),
+              total * 1e-9);
+}
+
 int plots(const std::string& dir, bool quiet, bool required) {
   const PlotResult p = make_plots(dir, quiet);
   if (p.status == PlotStatus::kOk) {
@@ -58,7 +78,7 @@ Command add_sweep_command(CLI::App& app) {
     std::string study, out, plots_only;
     int jobs = 1;
     std::vector<std::string> sets, backends;
-    bool quiet = false, no_plots = false;
+    bool quiet = false, no_plots = false, list = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand(
@@ -76,6 +96,7 @@ Command add_sweep_command(CLI::App& app) {
                   "study.backends (repeatable)");
   sub->add_option("--backend", a->backends, "Run only this backend (repeatable)");
   sub->add_flag("--no-plots", a->no_plots, "Do not draw the plots");
+  sub->add_flag("--list", a->list, "List the runs (tablets, steps, estimated work) and exit");
   sub->add_flag("--quiet,-q", a->quiet, "No progress or informational output");
   return {sub, [a]() {
             if (!a->plots_only.empty()) {
@@ -107,6 +128,10 @@ Command add_sweep_command(CLI::App& app) {
             if (selected.empty()) throw InputError(a->study + ": no runs left on this machine");
 
             const std::string out = a->out.empty() ? "runs/studies/" + study.name : a->out;
+            if (a->list) {
+              list_runs(study, selected, out);
+              return static_cast<int>(kExitOk);
+            }
             ensure_output_dir(out);
             if (!a->quiet)
               std::fprintf(stderr,

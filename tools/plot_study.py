@@ -1,0 +1,376 @@
+#!/usr/bin/python3
+"""Plots and trend table of a `drumsim sweep` directory.
+
+Usage: /usr/bin/python3 tools/plot_study.py SWEEP_DIR
+
+Reads SWEEP_DIR/study.json (the grid) and SWEEP_DIR/results.csv (one row per run), plus each
+run's alpha_trace.csv and cov.csv, and writes
+  SWEEP_DIR/plots/alpha_trace.png        alpha(t) of one tablet (the paper's Fig. 3)
+  SWEEP_DIR/plots/<metric>_<series>.png  T_s, sigma (Fig. 4), T_c (Fig. 5), repose angle against
+                                         the series' x axis, one curve per value of its second
+                                         axis, backends side by side, error bars = std over seeds
+  SWEEP_DIR/plots/cov_<series>.png       CoV(t) of every case, log-log, with a t^-1/2 guide
+  SWEEP_DIR/trends.md                    each trend claim of the paper against the measurement
+Call it with /usr/bin/python3 (Debian's matplotlib); it uses the Agg backend (no display).
+Exit code 3: matplotlib cannot be imported (trends.md is still written).
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+EXIT_NO_MATPLOTLIB = 3
+
+# (summary field, symbol, axis label, file stem)
+METRICS = [
+    ("surface_time_mean_s", "T_s", "mean surface time $T_s$ [s]", "ts"),
+    ("surface_time_std_s", "σ", "deviation of surface time $\\sigma$ [s]", "sigma"),
+    ("circulation_time_mean_s", "T_c", "mean circulation time $T_c$ [s]", "tc"),
+    ("repose_angle_deg", "θ", "dynamic angle of repose [deg]", "repose"),
+]
+
+# How a factor key is shown: (axis label, scale, legend format).
+FACTORS = {
+    "drum.rpm": ("rotation speed [rpm]", 1.0, "{:g} rpm"),
+    "tablets.count": ("number of tablets N", 1.0, "N = {:g}"),
+    "tablets.fill": ("fill [%]", 100.0, "fill {:g} %"),
+    "tablets.diameter": ("tablet diameter [mm]", 1000.0, "d = {:g} mm"),
+}
+
+# The paper's trend claims (reference/contact-model.md): metric, factor kind, expected sign.
+KINDS = {"drum.rpm": "speed", "tablets.count": "loading", "tablets.fill": "loading",
+         "tablets.diameter": "size"}
+CLAIMS = [
+    ("T_s falls as rotation speed rises", "surface_time_mean_s", "speed", -1),
+    ("T_s falls as loading rises", "surface_time_mean_s", "loading", -1),
+    ("T_s grows with tablet size", "surface_time_mean_s", "size", +1),
+    ("σ falls as rotation speed rises", "surface_time_std_s", "speed", -1),
+    ("σ falls as loading rises", "surface_time_std_s", "loading", -1),
+    ("σ grows with tablet size", "surface_time_std_s", "size", +1),
+    ("T_c falls as rotation speed rises", "circulation_time_mean_s", "speed", -1),
+]
+
+
+def number(text):
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        return math.nan
+    return v if math.isfinite(v) else math.nan
+
+
+def mean_std(values):
+    v = [x for x in values if not math.isnan(x)]
+    if not v:
+        return math.nan, math.nan
+    m = sum(v) / len(v)
+    s = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else 0.0
+    return m, s
+
+
+def factor_text(key, value):
+    label, scale, fmt = FACTORS.get(key, (key, 1.0, key.split(".")[-1] + " = {:g}"))
+    v = number(value)
+    return fmt.format(v * scale) if not math.isnan(v) else f"{key} = {value}"
+
+
+def load(sweep):
+    with open(os.path.join(sweep, "study.json")) as f:
+        study = json.load(f)
+    with open(os.path.join(sweep, "results.csv"), newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["status"] == "done"]
+    return study, rows
+
+
+def backends_of(study, rows):
+    seen = [b for b in study["backends"] if any(r["backend"] == b for r in rows)]
+    return seen or sorted({r["backend"] for r in rows})
+
+
+def table(series, rows, backend, metric):
+    """{curve value: [(x, mean, std, n)]} of one series, one backend; curve None for 1-D."""
+    axes = series["vary"]
+    xkey = axes[0]["key"]
+    ckey = axes[1]["key"] if len(axes) > 1 else None
+    curves = axes[1]["values"] if ckey else [None]
+    out = {}
+    for cv in curves:
+        pts = []
+        for xv in axes[0]["values"]:
+            ys = [number(r.get(metric)) for r in rows
+                  if r["backend"] == backend and series["name"] in r["series"].split(";")
+                  and number(r[xkey]) == number(xv)
+                  and (ckey is None or number(r[ckey]) == number(cv))]
+            if ys:
+                m, s = mean_std(ys)
+                pts.append((number(xv), m, s, len(ys)))
+        out[cv] = pts
+    return out
+
+
+def curve_label(series, index):
+    axis = series["vary"][1]
+    if axis.get("labels"):
+        return axis["labels"][index]
+    return factor_text(axis["key"], axis["values"][index])
+
+
+# ---------------------------------------------------------------------------------------------
+# Trends
+
+def spearman(xs, ys):
+    def ranks(v):
+        order = sorted(range(len(v)), key=lambda i: v[i])
+        r = [0.0] * len(v)
+        for rank, i in enumerate(order):
+            r[i] = rank
+        return r
+    if len(xs) < 3:
+        return math.nan
+    rx, ry = ranks(xs), ranks(ys)
+    n = len(xs)
+    return 1 - 6 * sum((a - b) ** 2 for a, b in zip(rx, ry)) / (n * (n * n - 1))
+
+
+def sequences(study, rows, backend, metric, kind):
+    """Every run of the metric along a factor of this kind, the other factor held fixed."""
+    out = []
+    for s in study["series"]:
+        axes = s["vary"]
+        for k, axis in enumerate(axes):
+            if KINDS.get(axis["key"]) != kind:
+                continue
+            t = table(s, rows, backend, metric)
+            if len(axes) == 1:
+                out.append((s["name"], "", [(x, m) for x, m, _, _ in t[None]]))
+                continue
+            if k == 0:  # along x, one sequence per curve
+                for ci, cv in enumerate(axes[1]["values"]):
+                    out.append((s["name"], curve_label(s, ci), [(x, m) for x, m, _, _ in t[cv]]))
+            else:  # along the curves, one sequence per x value
+                for xv in axes[0]["values"]:
+                    seq = []
+                    for cv in axes[1]["values"]:
+                        for x, m, _, _ in t[cv]:
+                            if x == number(xv):
+                                seq.append((number(cv), m))
+                    out.append((s["name"], factor_text(axes[0]["key"], xv), seq))
+    return [(n, h, [(x, y) for x, y in seq if not math.isnan(y)]) for n, h, seq in out]
+
+
+def verdict(seqs, sign):
+    usable = [q for q in seqs if len(q[2]) >= 2]
+    if not usable:
+        return "no data", 0, 0, 0
+    right = sum(1 for _, _, q in usable if (q[-1][1] - q[0][1]) * sign > 0)
+    mono = sum(1 for _, _, q in usable
+               if all((b[1] - a[1]) * sign > 0 for a, b in zip(q, q[1:])))
+    n = len(usable)
+    word = "holds" if right == n else "partly" if 2 * right > n else "does not hold"
+    return word, right, mono, n
+
+
+def describe(seq, metric):
+    unit = "°" if metric.endswith("_deg") else " s"
+    (x0, y0), (x1, y1) = seq[0], seq[-1]
+    change = 100 * (y1 - y0) / y0 if y0 else math.nan
+    return f"{y0:.3g}→{y1:.3g}{unit} ({change:+.0f} %)"
+
+
+def write_trends(sweep, study, rows):
+    lines = [f"# Trend claims of the paper against `{study['name']}`", "",
+             f"Seeds: {', '.join(map(str, study['seeds']))}. A claim *holds* when every "
+             "sequence (the factor varied, the other held fixed) changes in the claimed "
+             "direction from its first to its last value; *partly* when more than half do. "
+             "*monotone* counts sequences where every step goes that way.", ""]
+    for b in backends_of(study, rows):
+        lines += [f"## {b}", "", "| claim | verdict | sequences | first → last value, by sequence |",
+                  "|---|---|---|---|"]
+        for text, metric, kind, sign in CLAIMS:
+            seqs = sequences(study, rows, b, metric, kind)
+            word, right, mono, n = verdict(seqs, sign)
+            detail = "<br>".join(
+                f"{name}{' ' + held if held else ''}: {describe(q, metric)}"
+                for name, held, q in seqs if len(q) >= 2)
+            count = f"{right}/{n} in direction, {mono}/{n} monotone" if n else "–"
+            lines.append(f"| {text} | **{word}** | {count} | {detail or '–'} |")
+        lines.append("")
+    with open(os.path.join(sweep, "trends.md"), "w") as f:
+        f.write("\n".join(lines))
+
+
+# ---------------------------------------------------------------------------------------------
+# Plots
+
+def metric_plot(plt, sweep, study, rows, series, metric):
+    field, symbol, ylabel, stem = metric
+    backends = backends_of(study, rows)
+    fig, axs = plt.subplots(1, len(backends), figsize=(4.4 * len(backends), 3.5), sharey=True,
+                            squeeze=False)
+    xkey = series["vary"][0]["key"]
+    xlabel, xscale, _ = FACTORS.get(xkey, (xkey, 1.0, ""))
+    drawn = False
+    for ax, b in zip(axs[0], backends):
+        t = table(series, rows, b, field)
+        for ci, (cv, pts) in enumerate(t.items()):
+            pts = [p for p in pts if not math.isnan(p[1])]
+            if not pts:
+                continue
+            label = curve_label(series, ci) if cv is not None else None
+            ax.errorbar([p[0] * xscale for p in pts], [p[1] for p in pts],
+                        yerr=[p[2] for p in pts], marker="o", ms=4, capsize=3, label=label)
+            drawn = True
+        ax.set_title(b)
+        ax.set_xlabel(xlabel)
+        ax.grid(alpha=0.3)
+    axs[0][0].set_ylabel(ylabel)
+    if len(series["vary"]) > 1 and drawn:
+        axs[0][-1].legend(fontsize=8)
+    fig.suptitle(f"{symbol}: {series['title']}", fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(sweep, "plots", f"{stem}_{series['name']}.png")
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def run_dirs(study, case, backend):
+    return [os.path.join(r["dir"]) for r in study["runs"]
+            if r["case"] == case and r["backend"] == backend]
+
+
+def read_csv(path):
+    if not os.path.exists(path):
+        return None
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def alpha_plot(plt, sweep, study, rows):
+    case = study["trace_case"]
+    backends = backends_of(study, rows)
+    traces = []
+    for b in backends:
+        for d in run_dirs(study, case, b):
+            data = read_csv(os.path.join(sweep, d, "alpha_trace.csv"))
+            row = next((r for r in rows if r["dir"] == d), None)
+            if data and row:
+                traces.append((b, data, number(row.get("spray_threshold")) or 0.5))
+                break
+    if not traces:
+        print(f"plot_study.py: no alpha_trace.csv for case {case}; alpha_trace.png skipped",
+              file=sys.stderr)
+        return None
+    fig, axs = plt.subplots(len(traces), 1, figsize=(8, 2.2 * len(traces)), sharex=True,
+                            squeeze=False)
+    for ax, (b, data, threshold) in zip(axs[:, 0], traces):
+        by_id = {}
+        for r in data:
+            by_id.setdefault(r["id"], []).append((number(r["t"]), number(r["alpha"])))
+        # The traced tablet that spent the longest above the threshold shows the pulses best.
+        tid, pts = max(by_id.items(), key=lambda kv: sum(1 for _, a in kv[1] if a > threshold))
+        ax.plot([p[0] for p in pts], [0 if math.isnan(p[1]) else p[1] for p in pts], lw=0.7)
+        ax.axhline(threshold, color="grey", ls="--", lw=0.8)
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_ylabel("α")
+        ax.set_title(f"{b}: tablet {tid}, case {case}", fontsize=9)
+    axs[-1, 0].set_xlabel("time since rotation start [s]")
+    fig.tight_layout()
+    path = os.path.join(sweep, "plots", "alpha_trace.png")
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def cov_plot(plt, sweep, study, rows, series):
+    backends = backends_of(study, rows)
+    axes = series["vary"]
+    curves = axes[1]["values"] if len(axes) > 1 else [None]
+    fig, axs = plt.subplots(len(backends), len(curves), figsize=(3.6 * len(curves),
+                            2.9 * len(backends)), sharex=True, sharey=True, squeeze=False)
+    cmap = plt.get_cmap("viridis")
+    drawn = False
+    for bi, b in enumerate(backends):
+        for ci, cv in enumerate(curves):
+            ax = axs[bi][ci]
+            for xi, xv in enumerate(axes[0]["values"]):
+                row = next((r for r in rows if r["backend"] == b
+                            and series["name"] in r["series"].split(";")
+                            and number(r[axes[0]["key"]]) == number(xv)
+                            and (cv is None or number(r[axes[1]["key"]]) == number(cv))), None)
+                data = read_csv(os.path.join(sweep, row["dir"], "cov.csv")) if row else None
+                if not data:
+                    continue
+                pts = [(number(r["tau"]), number(r["cov"])) for r in data]
+                pts = [(t, c) for t, c in pts if t > 0 and c > 0]
+                if not pts:
+                    continue
+                color = cmap(xi / max(1, len(axes[0]["values"]) - 1))
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], color=color, lw=1,
+                        label=factor_text(axes[0]["key"], xv))
+                drawn = True
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.grid(alpha=0.3, which="both")
+            title = b if cv is None else f"{b}, {curve_label(series, ci)}"
+            ax.set_title(title, fontsize=9)
+            if bi == len(backends) - 1:
+                ax.set_xlabel("coating time [s]")
+            if ci == 0:
+                ax.set_ylabel("CoV = σ/T_s")
+    if not drawn:
+        plt.close(fig)
+        print(f"plot_study.py: no cov.csv in series {series['name']}; cov plot skipped",
+              file=sys.stderr)
+        return None
+    # A t^-1/2 guide through the first panel's range.
+    for ax in axs.flat:
+        lo, hi = ax.get_xlim()
+        ylo, yhi = ax.get_ylim()
+        t0 = math.sqrt(lo * hi)
+        ts = [lo, hi]
+        ax.plot(ts, [math.sqrt(ylo * yhi) * math.sqrt(t0 / t) for t in ts], "k--", lw=0.7,
+                label="∝ t$^{-1/2}$")
+        ax.set_xlim(lo, hi)
+        ax.set_ylim(ylo, yhi)
+    axs[0][-1].legend(fontsize=7)
+    fig.suptitle(f"CoV(t): {series['title']}", fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(sweep, "plots", f"cov_{series['name']}.png")
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    sweep = sys.argv[1]
+    study, rows = load(sweep)
+    write_trends(sweep, study, rows)
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as e:
+        print(f"plot_study.py: cannot import matplotlib ({e}); install python3-matplotlib and "
+              "run this script with /usr/bin/python3", file=sys.stderr)
+        return EXIT_NO_MATPLOTLIB
+    os.makedirs(os.path.join(sweep, "plots"), exist_ok=True)
+    written = []
+    if rows:
+        written.append(alpha_plot(plt, sweep, study, rows))
+        for s in study["series"]:
+            for m in METRICS:
+                written.append(metric_plot(plt, sweep, study, rows, s, m))
+            written.append(cov_plot(plt, sweep, study, rows, s))
+    for p in written:
+        if p:
+            print(f"plot_study.py: wrote {p}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
