@@ -245,7 +245,7 @@ std::string factor_value(const Scene& scene, const std::string& key) {
     const double d = scene.tablets.diameter;
     const double v_tablet = std::numbers::pi * d * d * d / 6.0;
     const double fill = scene.tablets.count * v_tablet / (v_drum * scene.tablets.packing_fraction);
-    return format_double(std::round(fill * 1e4) / 1e4);
+    return format_double(std::round(fill * 1e3) / 1e3);  // nominal: 3 decimals
   }
   const toml::table t = toml::parse(scene_to_toml(scene));
   const toml::node* n = t.at_path(key).node();
@@ -360,6 +360,7 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
       const toml::node* values = r.get(at, ap, "values");
       const toml::array* va = values ? values->as_array() : nullptr;
       if (!va || va->empty()) r.fail(values ? values : &at, ap + ".values", "expected a non-empty array");
+      axis.where = r.where(values);  // value errors point at the values
       for (const toml::node& e : *va) {
         const std::string v = value_text(e);
         if (v.empty()) r.fail(values, ap + ".values", "expected scene values");

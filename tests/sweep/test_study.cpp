@@ -1,0 +1,184 @@
+// Study files: how the grid expands, and errors that name file:line and key.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/error.h"
+#include "sweep/study.h"
+
+namespace drumsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSource = DRUMSIM_SOURCE_DIR;
+
+// Writes a study next to a copy-free reference of the default scene.
+std::string write_study(const std::string& name, const std::string& body) {
+  const fs::path dir = fs::temp_directory_path() / "drumsim_study_tests";
+  fs::create_directories(dir);
+  const fs::path p = dir / (name + ".toml");
+  std::ofstream(p) << "[study]\nscene = \"" << kSource << "/scenes/yamane1995.toml\"\n" << body;
+  return p.string();
+}
+
+std::string error_of(const std::string& path, const std::vector<std::string>& sets = {}) {
+  try {
+    load_study(path, sets);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+const char* kTwoByTwo = R"(
+[[series]]
+name = "loading"
+[[series.vary]]
+key = "drum.rpm"
+values = [50.0, 150.0]
+[[series.vary]]
+key = "tablets.count"
+values = [60, 100]
+)";
+
+TEST(Study, ThePaperStudyIsTwoSeriesSharingTheBaseCases) {
+  const Study s = load_study(kSource + "/scenes/studies/yamane1995.toml");
+  ASSERT_EQ(s.series.size(), 2u);
+  // 5 x 3 + 5 x 3, the five 4 mm / 30 % cases counted once.
+  EXPECT_EQ(s.points.size(), 25u);
+  EXPECT_EQ(s.runs.size(), 25u * s.backends.size() * s.seeds.size());
+  int shared = 0;
+  for (const StudyPoint& p : s.points) {
+    EXPECT_GT(p.scene.tablets.count, 0) << p.id;
+    if (p.series.size() == 2) {
+      ++shared;
+      EXPECT_EQ(p.scene.tablets.count, 911) << p.id;
+      EXPECT_DOUBLE_EQ(p.scene.tablets.diameter, 0.004);
+    }
+  }
+  EXPECT_EQ(shared, 5);
+  // Fig. 3's case: 50 rpm, 911 tablets of 4 mm.
+  EXPECT_EQ(s.points[s.trace_point].id, "rpm50-count911-diameter0.004");
+  // Every run's scene reads as the factors say; the trajectory is off for the study.
+  for (const StudyRun& r : s.runs) {
+    EXPECT_EQ(r.scene.output.trajectory_interval, 0.0);
+    EXPECT_GT(r.cost, 0);
+  }
+}
+
+TEST(Study, FillAndItsTabletCountAreOneCase) {
+  const std::string p = write_study("merge", R"(
+[[series]]
+name = "a"
+[[series.vary]]
+key = "tablets.count"
+values = [911]
+[[series]]
+name = "b"
+[[series.vary]]
+key = "tablets.fill"
+values = [0.30, 0.20]
+)");
+  const Study s = load_study(p);
+  ASSERT_EQ(s.points.size(), 2u);
+  EXPECT_EQ(s.points[0].series, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(s.points[1].scene.tablets.count, 607);
+  EXPECT_EQ(factor_value(s.points[1].scene, "tablets.fill"), "0.2");
+}
+
+TEST(Study, BackendsAndSeedsMultiplyAndCanBeOverridden) {
+  const std::string p = write_study("seeds", "backends = [\"dem\", \"bullet\"]\nseeds = [1, 2]\n" +
+                                                 std::string(kTwoByTwo));
+  EXPECT_EQ(load_study(p).runs.size(), 4u * 2 * 2);
+  const Study three = load_study(p, {"study.seeds=[3,4,5]"}, {"dem"});
+  ASSERT_EQ(three.runs.size(), 4u * 3);
+  EXPECT_EQ(three.runs[0].scene.simulation.seed, 3u);
+  EXPECT_EQ(three.runs[0].dir, "runs/rpm50-count60/dem-seed3");
+}
+
+TEST(Study, UnknownKeyNamesFileLineAndSuggests) {
+  const std::string p = write_study("unknown", "seeds = [1]\nsedes = [2]\n" + std::string(kTwoByTwo));
+  EXPECT_NE(error_of(p).find("unknown.toml:4: key 'study.sedes': unknown key (did you mean "
+                             "'study.seeds'?)"),
+            std::string::npos)
+      << error_of(p);
+}
+
+TEST(Study, BadSceneValueNamesTheStudyLine) {
+  const std::string p = write_study("range", R"(
+[[series]]
+name = "speed"
+[[series.vary]]
+key = "drum.rpm"
+values = [50.0, 1e6]
+)");
+  const std::string e = error_of(p);
+  EXPECT_NE(e.find("range.toml:8: series 'speed': key 'drum.rpm': 1e+06 is out of range"),
+            std::string::npos)
+      << e;
+}
+
+TEST(Study, UnknownSceneKeyInASeriesIsAnError) {
+  const std::string p = write_study("scenekey", R"(
+[[series]]
+name = "speed"
+set = { "drum.rmp" = 3.0 }
+[[series.vary]]
+key = "drum.rpm"
+values = [50.0]
+)");
+  const std::string e = error_of(p);
+  EXPECT_NE(e.find("scenekey.toml:6: series 'speed': key 'drum.rmp': unknown key"),
+            std::string::npos)
+      << e;
+}
+
+TEST(Study, AVariedKeyCannotBeSetForTheWholeStudy) {
+  const std::string p = write_study("varied", kTwoByTwo);
+  const std::string e = error_of(p, {"drum.rpm=60"});
+  EXPECT_NE(e.find("command line (--set drum.rpm): key 'drum.rpm': a series varies this key"),
+            std::string::npos)
+      << e;
+}
+
+TEST(Study, StructuralErrors) {
+  EXPECT_NE(error_of(write_study("noseries", "")).find("expected one or more [[series]]"),
+            std::string::npos);
+  const std::string three = write_study("three", R"(
+[[series]]
+name = "x"
+[[series.vary]]
+key = "drum.rpm"
+values = [50.0]
+[[series.vary]]
+key = "tablets.count"
+values = [60]
+[[series.vary]]
+key = "tablets.diameter"
+values = [0.004]
+)");
+  EXPECT_NE(error_of(three).find("one or two [[series.vary]]"), std::string::npos)
+      << error_of(three);
+  const std::string labels = write_study("labels", R"(
+[[series]]
+name = "x"
+[[series.vary]]
+key = "drum.rpm"
+values = [50.0, 60.0]
+labels = ["one"]
+)");
+  EXPECT_NE(error_of(labels).find("labels.toml:9: key 'series[0].vary[0].labels': expected one "
+                                  "label per value"),
+            std::string::npos)
+      << error_of(labels);
+  EXPECT_NE(error_of(write_study("backend", "backends = [\"dme\"]\n" + std::string(kTwoByTwo)))
+                .find("unknown backend 'dme'"),
+            std::string::npos);
+  EXPECT_NE(error_of("/nonexistent/study.toml").find("study file not found"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace drumsim

@@ -1,0 +1,236 @@
+// `drumsim sweep` end to end on a tiny study (2 x 2 grid, a few dozen tablets in a short drum,
+// a fraction of a second of rotation): results, plots, interrupt and resume, missing matplotlib.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+Result drumsim(const std::string& args, const std::string& env = "") {
+  const std::string cmd = env + " " + std::string(DRUMSIM_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A fresh directory with the tiny study: 50 and 150 rpm x 40 and 60 tablets of 4 mm in a
+// 12 mm long drum, settled for 0.2 s, rotated for `duration` s.
+fs::path tiny_study(const std::string& name, double duration) {
+  const fs::path d = fs::temp_directory_path() / ("drumsim_sweep_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  std::ofstream(d / "tiny.toml") << "[study]\nscene = \"" << DRUMSIM_SOURCE_DIR
+                                 << "/scenes/yamane1995.toml\"\nbackends = [\"dem\"]\n"
+                                 << "[set]\noutput.trajectory_interval = 0.0\n"
+                                 << "simulation.duration = " << duration << "\n"
+                                 << "simulation.settle = 0.2\ndrum.length = 0.012\n" << R"(
+[[series]]
+name = "loading"
+title = "tiny"
+[[series.vary]]
+key = "drum.rpm"
+values = [50.0, 150.0]
+[[series.vary]]
+key = "tablets.count"
+values = [40, 60]
+)";
+  return d;
+}
+
+// results.csv as rows of column -> value (no quoted commas in this study).
+std::vector<std::map<std::string, std::string>> read_results(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  auto split = [](const std::string& s) {
+    std::vector<std::string> v;
+    std::stringstream ss(s);
+    for (std::string c; std::getline(ss, c, ',');) v.push_back(c);
+    if (!s.empty() && s.back() == ',') v.emplace_back();
+    return v;
+  };
+  const std::vector<std::string> header = split(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = split(line);
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < header.size() && i < cells.size(); ++i) row[header[i]] = cells[i];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::vector<fs::path> run_dirs(const fs::path& out) {
+  std::vector<fs::path> dirs;
+  for (const auto& c : fs::directory_iterator(out / "runs"))
+    for (const auto& r : fs::directory_iterator(c.path())) dirs.push_back(r.path());
+  return dirs;
+}
+
+// The plots a study with one two-axis series named "loading" must produce.
+void expect_every_plot(const fs::path& out) {
+  for (const char* f : {"alpha_trace.png", "ts_loading.png", "sigma_loading.png", "tc_loading.png",
+                        "repose_loading.png", "cov_loading.png"})
+    EXPECT_GT(fs::exists(out / "plots" / f) ? fs::file_size(out / "plots" / f) : 0u, 1000u) << f;
+  EXPECT_NE(slurp(out / "trends.md").find("T_c falls as rotation speed rises"), std::string::npos);
+}
+
+TEST(Sweep, TinyStudyRunsEndToEndWithResultsAndEveryPlot) {
+  const fs::path d = tiny_study("e2e", 0.3);
+  const Result r = drumsim("sweep " + (d / "tiny.toml").string() + " --jobs 2 --out " +
+                           (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto rows = read_results(d / "out/results.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  for (const auto& row : rows) {
+    EXPECT_EQ(row.at("status"), "done");
+    EXPECT_EQ(row.at("backend"), "dem");
+    EXPECT_FALSE(row.at("state_hash").empty());  // a summary field
+    EXPECT_EQ(row.at("n_tablets"), row.at("tablets.count"));
+  }
+  EXPECT_TRUE(fs::exists(d / "out/study.json"));
+  expect_every_plot(d / "out");
+
+  // A sweep run is the same as `drumsim run` of its scene (shared settled packing included).
+  const fs::path one = d / "out/runs/rpm150-count60/dem-seed1";
+  const Result single = drumsim("run " + (one / "scene.resolved.toml").string() + " -q --out " +
+                                (d / "single").string());
+  ASSERT_EQ(single.code, 0) << single.output;
+  EXPECT_EQ(nlohmann::json::parse(slurp(one / "summary.json"))["state_hash"],
+            nlohmann::json::parse(slurp(d / "single/summary.json"))["state_hash"]);
+
+  // Redrawing the plots of the directory; a second sweep finds everything done.
+  fs::remove_all(d / "out/plots");
+  const Result redraw = drumsim("sweep --plots-only " + (d / "out").string());
+  ASSERT_EQ(redraw.code, 0) << redraw.output;
+  expect_every_plot(d / "out");
+  const Result again = drumsim("sweep " + (d / "tiny.toml").string() + " --out " +
+                               (d / "out").string() + " --no-plots");
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_NE(again.output.find("4 of 4 runs done (0 now, 0 resumed, 4 from before)"),
+            std::string::npos)
+      << again.output;
+  // A changed study does not reuse the old results.
+  const Result changed = drumsim("sweep " + (d / "tiny.toml").string() + " --out " +
+                                 (d / "out").string() + " --set simulation.duration=0.2");
+  EXPECT_EQ(changed.code, 2) << changed.output;
+  EXPECT_NE(changed.output.find("was run with another scene"), std::string::npos);
+}
+
+TEST(Sweep, ResumesAfterInterruptWithoutRedoingFinishedRuns) {
+  const fs::path d = tiny_study("resume", 0.6);
+  const fs::path out = d / "out";
+  const std::string study = (d / "tiny.toml").string(), out_s = out.string();
+  std::vector<std::string> args = {DRUMSIM_BINARY, "sweep", study, "--jobs", "1", "--out", out_s,
+                                   "--no-plots", "--quiet"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+
+  // Interrupt as soon as the first run is done.
+  auto done_runs = [&]() {
+    int n = 0;
+    if (fs::exists(out / "runs"))
+      for (const auto& r : run_dirs(out)) n += fs::exists(r / "summary.json");
+    return n;
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  while (done_runs() == 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(90))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+
+  // Some runs done, not all; results.csv already lists them.
+  std::map<fs::path, std::string> finished;
+  std::vector<fs::path> checkpointed;
+  for (const auto& r : run_dirs(out)) {
+    if (fs::exists(r / "summary.json")) finished[r] = slurp(r / "summary.json");
+    if (fs::exists(r / "checkpoint.bin")) checkpointed.push_back(r);
+  }
+  ASSERT_GE(finished.size(), 1u);
+  ASSERT_LT(finished.size(), 4u);
+  int done_rows = 0;
+  for (const auto& row : read_results(out / "results.csv")) done_rows += row.at("status") == "done";
+  EXPECT_EQ(done_rows, static_cast<int>(finished.size()));
+
+  // The second sweep does only what is left; finished runs are untouched.
+  const Result r = drumsim("sweep " + study + " --jobs 2 --out " + out_s);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find(std::to_string(finished.size()) + " from before"), std::string::npos)
+      << r.output;
+  for (const auto& [dir, text] : finished) EXPECT_EQ(slurp(dir / "summary.json"), text) << dir;
+  for (const auto& dir : checkpointed)
+    EXPECT_TRUE(nlohmann::json::parse(slurp(dir / "summary.json"))["resumed"].get<bool>()) << dir;
+  const auto rows = read_results(out / "results.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  for (const auto& row : rows) EXPECT_EQ(row.at("status"), "done");
+  expect_every_plot(out);
+}
+
+TEST(Sweep, WithoutMatplotlibSaysSoAndStillWritesResults) {
+  const fs::path d = tiny_study("nompl", 0.1);
+  const Result r = drumsim("sweep " + (d / "tiny.toml").string() + " --jobs 2 --out " +
+                               (d / "out").string(),
+                           "DRUMSIM_PYTHON=/nonexistent/python3");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: plots skipped: /nonexistent/python3 not found"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(read_results(d / "out/results.csv").size(), 4u);
+  EXPECT_FALSE(fs::exists(d / "out/plots"));
+  const Result only = drumsim("sweep --plots-only " + (d / "out").string(),
+                              "DRUMSIM_PYTHON=/nonexistent/python3");
+  EXPECT_EQ(only.code, 1) << only.output;
+}
+
+TEST(Sweep, BadStudyExitsTwoAndWritesNothing) {
+  const fs::path d = tiny_study("bad", 0.1);
+  std::ofstream(d / "bad.toml") << "[study]\nscene = \"" << DRUMSIM_SOURCE_DIR
+                                << "/scenes/yamane1995.toml\"\n[[series]]\nname = \"x\"\n"
+                                << "[[series.vary]]\nkey = \"drum.rpm\"\nvalues = [\"fast\"]\n";
+  const Result r = drumsim("sweep " + (d / "bad.toml").string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.toml:7: series 'x': key 'drum.rpm': expected a number"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+}  // namespace
