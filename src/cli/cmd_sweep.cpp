@@ -1,5 +1,7 @@
 // `drumsim sweep STUDY`: the paper's whole study in one command (issue 7). Runs every case of a
 // study file with a worker pool, resumable, and writes results.csv, study.json and the plots.
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -58,6 +60,27 @@ void list_runs(const Study& study, const std::vector<int>& selected, const std::
   std::printf("%zu runs, %.2f G particle-steps of rotation in all\n", selected.size(),
               total * 1e-9);
 }
+
+// One sweep per output directory at a time: an exclusive flock on DIR/sweep.lock, released
+// when the process ends however it ends.
+class DirectoryLock {
+ public:
+  explicit DirectoryLock(const std::string& dir) {
+    const std::string path = dir + "/sweep.lock";
+    fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw InputError(path + ": cannot create the lock file");
+    if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      close(fd_);
+      throw InputError(dir + ": another drumsim sweep is running in this directory");
+    }
+  }
+  ~DirectoryLock() { close(fd_); }
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 int plots(const std::string& dir, bool quiet, bool required) {
   const PlotResult p = make_plots(dir, quiet);
@@ -133,6 +156,7 @@ Command add_sweep_command(CLI::App& app) {
               return static_cast<int>(kExitOk);
             }
             ensure_output_dir(out);
+            const DirectoryLock lock(out);
             if (!a->quiet)
               std::fprintf(stderr,
                            "drumsim sweep: study '%s': %zu cases, %zu runs (backends x seeds), "

@@ -250,6 +250,7 @@ class Sweep {
       nlohmann::json s;
       if (found_[i] && found_[i]->kind == Found::kResume) {
         Found& f = *found_[i];
+        f.scene.name = run.scene.name;  // read back from scene.resolved.toml
         r.resumed = true;
         s = run_job(f.scene, f.prepared, jo, &f.payload);
       } else {
