@@ -324,16 +324,15 @@ def cov_plot(plt, sweep, study, rows, series):
         print(f"plot_study.py: no cov.csv in series {series['name']}; cov plot skipped",
               file=sys.stderr)
         return None
-    # A t^-1/2 guide through the first panel's range.
+    # A t^-1/2 guide ending at the panel's median final CoV.
     for ax in axs.flat:
-        lo, hi = ax.get_xlim()
-        ylo, yhi = ax.get_ylim()
-        t0 = math.sqrt(lo * hi)
-        ts = [lo, hi]
-        ax.plot(ts, [math.sqrt(ylo * yhi) * math.sqrt(t0 / t) for t in ts], "k--", lw=0.7,
+        ends = sorted((ln.get_ydata()[-1], ln.get_xdata()[-1]) for ln in ax.get_lines())
+        if not ends:
+            continue
+        c_end, t_end = ends[len(ends) // 2]
+        ts = [t_end / 30, t_end]
+        ax.plot(ts, [c_end * math.sqrt(t_end / t) for t in ts], "k--", lw=0.7,
                 label="∝ t$^{-1/2}$")
-        ax.set_xlim(lo, hi)
-        ax.set_ylim(ylo, yhi)
     axs[0][-1].legend(fontsize=7)
     fig.suptitle(f"CoV(t): {series['title']}", fontsize=10)
     fig.tight_layout()
