@@ -2,12 +2,15 @@
 // study file with a worker pool, resumable, and writes results.csv, study.json and the plots.
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include "backends/backend.h"
@@ -59,6 +62,43 @@ void list_runs(const Study& study, const std::vector<int>& selected, const std::
   }
   std::printf("%zu runs, %.2f G particle-steps of rotation in all\n", selected.size(),
               total * 1e-9);
+}
+
+// The 1, 5 and 15 minute load averages (empty when unknown).
+std::vector<double> load_average() {
+  double l[3];
+  if (getloadavg(l, 3) != 3) return {};
+  return {l[0], l[1], l[2]};
+}
+
+// timing.json: what this sweep cost and on what machine, for the record.
+nlohmann::json timing_record(const SweepReport& r, int jobs, const std::vector<double>& load0) {
+  rusage self{};
+  getrusage(RUSAGE_SELF, &self);
+  auto secs = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
+  std::string cpu_model;
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  for (std::string line; std::getline(cpuinfo, line);)
+    if (line.rfind("model name", 0) == 0) {
+      cpu_model = line.substr(line.find(':') + 2);
+      break;
+    }
+  char host[256] = "";
+  gethostname(host, sizeof host - 1);
+  nlohmann::json j;
+  j["wall_s"] = r.wall_s;
+  j["cpu_s"] = secs(self.ru_utime) + secs(self.ru_stime);
+  j["jobs"] = jobs;
+  j["runs_now"] = r.ran;
+  j["runs_reused"] = r.reused;
+  j["runs_failed"] = r.failed;
+  j["interrupted"] = r.stopped;
+  j["cores_online"] = sysconf(_SC_NPROCESSORS_ONLN);
+  j["cpu_model"] = cpu_model;
+  j["host"] = host;
+  j["load_average_start"] = load0;
+  j["load_average_end"] = load_average();
+  return j;
 }
 
 // One sweep per output directory at a time: an exclusive flock on DIR/sweep.lock, released
@@ -164,6 +204,7 @@ Command add_sweep_command(CLI::App& app) {
                            study.name.c_str(), study.points.size(), selected.size(), a->jobs,
                            out.c_str());
 
+            const std::vector<double> load_at_start = load_average();
             std::signal(SIGINT, on_sweep_signal);
             std::signal(SIGTERM, on_sweep_signal);
             SweepOptions so;
@@ -180,14 +221,17 @@ Command add_sweep_command(CLI::App& app) {
               write_results_csv(csv, study, selected, now);
             });
             write_results_csv(csv, study, selected, r);
+            const nlohmann::json timing = timing_record(r, a->jobs, load_at_start);
+            write_file_atomic(out + "/timing.json", timing.dump(2) + "\n");
 
             const int done = r.reused + r.ran;
             if (!a->quiet)
               std::fprintf(stderr,
                            "drumsim sweep: %d of %zu runs done (%d now, %d resumed, %d from "
-                           "before), %d failed, in %s; %s\n",
+                           "before), %d failed, in %s wall, %s CPU; %s\n",
                            done, selected.size(), r.ran, r.resumed, r.reused, r.failed,
-                           format_clock(r.wall_s).c_str(), csv.c_str());
+                           format_clock(r.wall_s).c_str(),
+                           format_clock(timing["cpu_s"].get<double>()).c_str(), csv.c_str());
             if (r.stopped) {
               std::fprintf(stderr,
                            "drumsim sweep: interrupted; %d runs left (%d checkpointed). Continue "
