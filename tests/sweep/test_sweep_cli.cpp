@@ -171,6 +171,16 @@ TEST(Sweep, ResumesAfterInterruptWithoutRedoingFinishedRuns) {
   const auto t0 = std::chrono::steady_clock::now();
   while (done_runs() == 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(90))
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  // Preferably while the next run rotates (it has written its scene), so that it checkpoints.
+  auto started_runs = [&]() {
+    int n = 0;
+    for (const auto& r : run_dirs(out)) n += fs::exists(r / "scene.resolved.toml");
+    return n;
+  };
+  const auto t1 = std::chrono::steady_clock::now();
+  while (started_runs() < 2 && std::chrono::steady_clock::now() - t1 < std::chrono::seconds(5))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);
