@@ -6,7 +6,8 @@ Usage: /usr/bin/python3 tools/plot_study.py SWEEP_DIR
 Reads SWEEP_DIR/study.json (the grid) and SWEEP_DIR/results.csv (one row per run), plus each
 run's alpha_trace.csv and cov.csv, and writes
   SWEEP_DIR/plots/alpha_trace.png        alpha(t) of one tablet (the paper's Fig. 3)
-  SWEEP_DIR/plots/<metric>_<series>.png  T_s, sigma (Fig. 4), T_c (Fig. 5), repose angle against
+  SWEEP_DIR/plots/<metric>_<series>.png  T_s, sigma (Fig. 4), T_c (Fig. 5; also debounced when
+                                         analysis.debounce > 0), repose angle against
                                          the series' x axis, one curve per value of its second
                                          axis, backends side by side, error bars = std over seeds
   SWEEP_DIR/plots/cov_<series>.png       CoV(t) of every case, log-log, with a t^-1/2 guide
@@ -27,6 +28,8 @@ METRICS = [
     ("surface_time_mean_s", "T_s", "mean surface time $T_s$ [s]", "ts"),
     ("surface_time_std_s", "σ", "deviation of surface time $\\sigma$ [s]", "sigma"),
     ("circulation_time_mean_s", "T_c", "mean circulation time $T_c$ [s]", "tc"),
+    ("circulation_time_mean_debounced_s", "T_c (debounced)",
+     "mean circulation time, debounced [s]", "tc_debounced"),
     ("repose_angle_deg", "θ", "dynamic angle of repose [deg]", "repose"),
 ]
 
@@ -49,6 +52,8 @@ CLAIMS = [
     ("σ falls as loading rises", "surface_time_std_s", "loading", -1),
     ("σ grows with tablet size", "surface_time_std_s", "size", +1),
     ("T_c falls as rotation speed rises", "circulation_time_mean_s", "speed", -1),
+    ("(diagnostic) debounced T_c falls as rotation speed rises",
+     "circulation_time_mean_debounced_s", "speed", -1),
 ]
 
 
@@ -205,6 +210,8 @@ def write_trends(sweep, study, rows):
 
 def metric_plot(plt, sweep, study, rows, series, metric):
     field, symbol, ylabel, stem = metric
+    if all(math.isnan(number(r.get(field))) for r in rows):
+        return None  # e.g. debounced T_c without analysis.debounce
     backends = backends_of(study, rows)
     fig, axs = plt.subplots(1, len(backends), figsize=(4.4 * len(backends), 3.5), sharey=True,
                             squeeze=False)
