@@ -18,5 +18,6 @@ Command add_analyze_command(CLI::App& app);
 Command add_render_command(CLI::App& app);
 #endif
 Command add_compare_command(CLI::App& app);
+Command add_sweep_command(CLI::App& app);
 
 }  // namespace drumsim

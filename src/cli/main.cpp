@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   commands.push_back(add_render_command(app));
 #endif
   commands.push_back(add_compare_command(app));
+  commands.push_back(add_sweep_command(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
