@@ -22,30 +22,6 @@ std::string join(const std::vector<std::string>& parts, const std::string& last)
   return out + last;
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-// Shortest text that reads back as the same double, always a TOML float.
-std::string format_double(double v) {
-  char buf[64];
-  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, end);
-  if (s.find_first_of(".en") == std::string::npos) s += ".0";
-  return s;
-}
-
 std::string quote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
@@ -237,7 +213,7 @@ class TomlReader final : public SchemaVisitor {
     if (!n->is_number()) fail(n, key, "expected a number, got " + type_name(n));
     const double x = *n->value<double>();
     if (!std::isfinite(x)) fail(n, key, "must be finite");
-    if (!r.contains(x)) fail(n, key, format_double(x) + " is out of range " + r.describe());
+    if (!r.contains(x)) fail(n, key, format_toml_double(x) + " is out of range " + r.describe());
     return x;
   }
   Vec3 read_vec3(const toml::node* n, const char* key) const {
@@ -300,7 +276,7 @@ class TomlWriter final : public SchemaVisitor {
     }
   }
   void number(const char* k, double& v, Range, const char*, const char*) override {
-    line(k, format_double(v));
+    line(k, format_toml_double(v));
   }
   void integer(const char* k, int& v, Range, const char*) override { line(k, std::to_string(v)); }
   void seed(const char* k, std::uint64_t& v, const char*) override { line(k, std::to_string(v)); }
@@ -317,7 +293,7 @@ class TomlWriter final : public SchemaVisitor {
     line(k, quote(names.begin()[v]));
   }
   void number_or_auto(const char* k, double& v, Range, const char*, const char*) override {
-    line(k, v > 0 ? format_double(v) : "\"auto\"");
+    line(k, v > 0 ? format_toml_double(v) : "\"auto\"");
   }
   void vec3_or_choice(const char* k, Vec3& v, int& mode, std::initializer_list<const char*> names,
                       int vector_mode, const char*, const char*) override {
@@ -326,7 +302,7 @@ class TomlWriter final : public SchemaVisitor {
 
  private:
   static std::string vec(const Vec3& v) {
-    return "[" + format_double(v.x) + ", " + format_double(v.y) + ", " + format_double(v.z) + "]";
+    return "[" + format_toml_double(v.x) + ", " + format_toml_double(v.y) + ", " + format_toml_double(v.z) + "]";
   }
   void line(const char* key, const std::string& value) {
     if (!header_written_ && !path_.empty()) {
@@ -364,7 +340,7 @@ class DocWriter final : public SchemaVisitor {
     table_open_ = false;
   }
   void number(const char* k, double& v, Range r, const char* unit, const char* doc) override {
-    row(k, "number", format_double(v), r.describe(), unit, doc);
+    row(k, "number", format_toml_double(v), r.describe(), unit, doc);
   }
   void integer(const char* k, int& v, Range r, const char* doc) override {
     row(k, "integer", std::to_string(v), r.describe(), "-", doc);
@@ -394,7 +370,7 @@ class DocWriter final : public SchemaVisitor {
   }
   void number_or_auto(const char* k, double& v, Range r, const char* unit,
                       const char* doc) override {
-    row(k, "number or \"auto\"", v > 0 ? format_double(v) : "\"auto\"", r.describe(), unit, doc);
+    row(k, "number or \"auto\"", v > 0 ? format_toml_double(v) : "\"auto\"", r.describe(), unit, doc);
   }
   void vec3_or_choice(const char* k, Vec3& v, int& mode, std::initializer_list<const char*> names,
                       int vector_mode, const char* unit, const char* doc) override {
@@ -406,7 +382,7 @@ class DocWriter final : public SchemaVisitor {
 
  private:
   static std::string vec(const Vec3& v) {
-    return "[" + format_double(v.x) + ", " + format_double(v.y) + ", " + format_double(v.z) + "]";
+    return "[" + format_toml_double(v.x) + ", " + format_toml_double(v.y) + ", " + format_toml_double(v.z) + "]";
   }
   void row(const char* key, const char* type, const std::string& def, const std::string& range,
            const char* unit, const char* doc) {
@@ -501,6 +477,30 @@ Scene parse_tree(toml::table& root, const std::string& origin,
 }
 
 }  // namespace
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// Shortest text that reads back as the same double, always a TOML float.
+std::string format_toml_double(double v) {
+  char buf[64];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, end);
+  if (s.find_first_of(".en") == std::string::npos) s += ".0";
+  return s;
+}
 
 Scene parse_scene(std::string_view text, const std::string& origin,
                   const std::vector<std::string>& overrides) {

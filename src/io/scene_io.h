@@ -19,6 +19,11 @@ Scene parse_scene(std::string_view text, const std::string& origin,
 // The resolved scene as TOML: every key with its value, defaults filled in. Round-trips.
 std::string scene_to_toml(const Scene& scene);
 
+// Text helpers shared by the scene and study parsers.
+std::size_t edit_distance(const std::string& a, const std::string& b);
+// Shortest text that reads back as the same double, always a TOML float ("1.0", "2.5e-05").
+std::string format_toml_double(double v);
+
 // Markdown reference of every key (docs/scene-format.md is generated from this).
 std::string scene_schema_markdown();
 

@@ -29,33 +29,10 @@ std::string quote(const std::string& s) {
   return out + "\"";
 }
 
-std::string format_double(double v) {
-  char buf[64];
-  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, end);
-  if (s.find_first_of(".eni") == std::string::npos) s += ".0";
-  return s;
-}
-
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
 // A TOML value as the text `--set key=value` takes; empty for tables and dates.
 std::string value_text(const toml::node& n) {
   if (const auto* v = n.as_integer()) return std::to_string(v->get());
-  if (const auto* v = n.as_floating_point()) return format_double(v->get());
+  if (const auto* v = n.as_floating_point()) return format_toml_double(v->get());
   if (const auto* v = n.as_boolean()) return v->get() ? "true" : "false";
   if (const auto* v = n.as_string()) return quote(v->get());
   if (const auto* a = n.as_array()) {
@@ -245,7 +222,7 @@ std::string factor_value(const Scene& scene, const std::string& key) {
     const double d = scene.tablets.diameter;
     const double v_tablet = std::numbers::pi * d * d * d / 6.0;
     const double fill = scene.tablets.count * v_tablet / (v_drum * scene.tablets.packing_fraction);
-    return format_double(std::round(fill * 1e3) / 1e3);  // nominal: 3 decimals
+    return format_toml_double(std::round(fill * 1e3) / 1e3);  // nominal: 3 decimals
   }
   const toml::table t = toml::parse(scene_to_toml(scene));
   const toml::node* n = t.at_path(key).node();

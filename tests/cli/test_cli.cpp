@@ -10,26 +10,15 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "common/run_cli.h"
 #include "io/scene_io.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string output;
-};
-
-Result drumsim(const std::string& args) {
-  const std::string cmd = std::string(DRUMSIM_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using Result = drumsim::test::CliResult;
+Result drumsim(const std::string& args) { return drumsim::test::run_drumsim(args); }
 
 fs::path scratch(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("drumsim_cli_" + name);

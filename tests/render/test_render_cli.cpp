@@ -1,5 +1,7 @@
 // `drumsim render` and the frames of `drumsim run`, end to end on tiny hand-written runs.
 #include <gtest/gtest.h>
+
+#include "common/run_cli.h"
 #include <sys/wait.h>
 
 #include <array>
@@ -15,21 +17,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string output;
-};
-
+using Result = drumsim::test::CliResult;
+// No display: the renderer must not need one.
 Result drumsim(const std::string& args, const std::string& env = "") {
-  // No display: the renderer must not need one.
-  const std::string cmd =
-      "env -u DISPLAY " + env + " " + std::string(DRUMSIM_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return drumsim::test::run_drumsim(args, "env -u DISPLAY " + env);
 }
 
 fs::path scratch(const std::string& name) {

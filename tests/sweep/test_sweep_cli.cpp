@@ -2,6 +2,8 @@
 // a fraction of a second of rotation): results, plots, interrupt and resume, missing matplotlib.
 #include <gtest/gtest.h>
 
+#include "common/run_cli.h"
+
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -23,19 +25,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;
-  std::string output;
-};
-
+using Result = drumsim::test::CliResult;
 Result drumsim(const std::string& args, const std::string& env = "") {
-  const std::string cmd = env + " " + std::string(DRUMSIM_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return drumsim::test::run_drumsim(args, env);
 }
 
 std::string slurp(const fs::path& p) {

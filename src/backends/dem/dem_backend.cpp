@@ -134,39 +134,33 @@ class DemBackend final : public Backend {
     }
   }
 
+  // Half a step of the last forces and torques on tablet i's velocity and spin.
+  void half_kick(const Model& model, State& s, int i) const {
+    const double half = 0.5 * model.dt, im = model.inv_mass[i], ii = model.inv_inertia[i];
+    const Vec3 g = model.gravity;
+    double* v = &s.vel[3 * i];
+    double* w = &s.omega[3 * i];
+    v[0] += half * (force_[3 * i] * im + g.x);
+    v[1] += half * (force_[3 * i + 1] * im + g.y);
+    v[2] += half * (force_[3 * i + 2] * im + g.z);
+    for (int d = 0; d < 3; ++d) w[d] += half * torque_[3 * i + d] * ii;
+  }
+
   // First half kick and drift (inside the parallel region).
   void kick_drift(const Model& model, State& s) {
-    const double dt = model.dt, half = 0.5 * dt;
-    const Vec3 g = model.gravity;
 #pragma omp for schedule(static)
     for (int i = 0; i < model.n; ++i) {
-      const double im = model.inv_mass[i], ii = model.inv_inertia[i];
-      double* v = &s.vel[3 * i];
-      double* w = &s.omega[3 * i];
+      half_kick(model, s, i);
       double* x = &s.pos[3 * i];
-      v[0] += half * (force_[3 * i] * im + g.x);
-      v[1] += half * (force_[3 * i + 1] * im + g.y);
-      v[2] += half * (force_[3 * i + 2] * im + g.z);
-      for (int d = 0; d < 3; ++d) w[d] += half * torque_[3 * i + d] * ii;
-      for (int d = 0; d < 3; ++d) x[d] += dt * v[d];
-      rotate_quaternion(&s.quat[4 * i], w, dt);
+      for (int d = 0; d < 3; ++d) x[d] += model.dt * s.vel[3 * i + d];
+      rotate_quaternion(&s.quat[4 * i], &s.omega[3 * i], model.dt);
     }
   }
 
   // Second half kick.
   void kick(const Model& model, State& s) {
-    const double half = 0.5 * model.dt;
-    const Vec3 g = model.gravity;
 #pragma omp for schedule(static)
-    for (int i = 0; i < model.n; ++i) {
-      const double im = model.inv_mass[i], ii = model.inv_inertia[i];
-      double* v = &s.vel[3 * i];
-      double* w = &s.omega[3 * i];
-      v[0] += half * (force_[3 * i] * im + g.x);
-      v[1] += half * (force_[3 * i + 1] * im + g.y);
-      v[2] += half * (force_[3 * i + 2] * im + g.z);
-      for (int d = 0; d < 3; ++d) w[d] += half * torque_[3 * i + d] * ii;
-    }
+    for (int i = 0; i < model.n; ++i) half_kick(model, s, i);
   }
 
   static void rotate_quaternion(double* q, const double* w, double dt) {
