@@ -15,7 +15,7 @@
 
 namespace drumsim {
 
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+inline constexpr std::uint32_t kCheckpointVersion = 2;  // 2: the DEM backend saves its tablet order
 
 struct CheckpointHeader {
   std::uint64_t scene_hash = 0;

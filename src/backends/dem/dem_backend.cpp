@@ -5,21 +5,26 @@
 // tangential spring see the half-step velocities. Orientations: q += dt/2 (0, w) q, normalised.
 //
 // Threads and determinism: one OpenMP region spans all steps of a call. Pair forces are computed
-// per pair into a per-pair buffer (phase 1, parallel over pair owners), then each tablet gathers
-// its pairs in a fixed order — first those it owns, then those where it is the partner, each in
-// increasing pair index — and adds its walls (phase 2, parallel over tablets). No atomics, no
-// reduction whose order depends on the thread count: 1 and N threads give bit-identical states.
+// per pair into a per-pair buffer (phase 1, parallel over pairs), then each tablet gathers its
+// pairs in a fixed order — first those it owns, then those where it is the partner, each in
+// increasing pair index — adds its walls, and is integrated (phase 2, parallel over tablets: the
+// second half kick of this step and, fused with it, the first half kick and drift of the next).
+// Two barriers per step. No atomics, no reduction whose order depends on the thread count:
+// 1 and N threads give bit-identical states.
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "backends/dem/contact_law.h"
 #include "backends/dem/dem_backend.h"
 #include "backends/dem/neighbor_list.h"
+#include "backends/dem/spin_barrier.h"
 #include "core/error.h"
 
 namespace drumsim {
@@ -40,6 +45,14 @@ struct Failure {
   double value = 0;
 };
 
+// What one thread saw during a step: its first failure, its largest overlap ratio, and whether one
+// of its tablets moved more than skin/2 since the last neighbour-list build.
+struct alignas(64) ThreadFlags {
+  Failure failure;
+  double max_overlap = 0;
+  bool rebuild = false;
+};
+
 class DemBackend final : public Backend {
  public:
   explicit DemBackend(const BackendOptions& options) : threads_(std::max(1, options.threads)) {}
@@ -47,47 +60,86 @@ class DemBackend final : public Backend {
 
   void init(const Model& model, const State& state) override {
     const int n = model.n;
+    m_ = model;
+    w_ = state;
+    order_.resize(n);
+    for (int i = 0; i < n; ++i) order_[i] = i;
     force_.assign(3 * n, 0.0);
     torque_.assign(3 * n, 0.0);
     n_walls_ = model.wall_count();
     wall_history_.assign(static_cast<std::size_t>(3) * n * n_walls_, 0.0);
-    overlap_.assign(n, 0.0);
-    partner_of_worst_.assign(n, -1);
     skin_ = 0.3 * model.r_max;
     neighbors_ = dem::NeighborList();
     max_overlap_ = 0;
-    wall_coeff_.resize(n);
-    for (int i = 0; i < n; ++i)
-      wall_coeff_[i] = contact_coefficients(model.tablet_wall, model.tangential_damping,
-                                            model.radius[i], model.mass[i]);
-    neighbors_.build(n, state.pos.data(), model.radius.data(), model.r_max, skin_);
-    on_rebuild(model);
-#pragma omp parallel num_threads(threads_)
-    compute_forces(model, state);
+    rebuild();
+    // The first step's half kick needs the forces of the initial state (pair phase, then walls).
+    for (int k = 0; k < neighbors_.pair_count(); ++k) pair_force(m_, w_, k);
+    double worst = 0;
+    int worst_j = -1;
+    for (int i = 0; i < n; ++i) gather(m_, w_, i, worst, worst_j);
   }
 
+  // The caller's state in, n_steps on the backend's own (spatially sorted) copy, and back out.
   void step(const Model& model, State& s, int n_steps) override {
+    (void)model;  // m_ is the model in the backend's tablet order
+    copy_in(s);
     Failure failure;
+    advance(m_, w_, n_steps, failure);
+    copy_out(s);
+    if (failure.kind) throw RunError(describe(failure, m_, w_));
+  }
+
+  // Per step: pair forces | barrier | per tablet: gather + walls, second half kick, stability
+  // check, and (unless it is the call's last step) the next step's first half kick and drift
+  // | barrier. Two barriers per step; a neighbour-list rebuild adds one when a tablet has moved
+  // more than skin/2. Each thread reports its first failure, largest overlap and whether it saw a
+  // displacement that needs a rebuild in its own cache line; every thread combines them in thread
+  // order (= tablet order, static schedule), so all threads take the same branch.
+  void advance(const Model& model, State& s, int n_steps, Failure& failure) {
+    if (n_steps <= 0) return;
 #pragma omp parallel num_threads(threads_)
-    for (int it = 0; it < n_steps; ++it) {
-      kick_drift(model, s);
+    {
 #pragma omp single
       {
-        s.time += model.dt;
-        ++s.step;
-        s.drum_angle += model.omega * model.dt;
-        if (neighbors_.needs_rebuild(model.n, s.pos.data())) {
-          neighbors_.build(model.n, s.pos.data(), model.radius.data(), model.r_max, skin_);
-          on_rebuild(model);
-        }
+        barrier_.reset(omp_get_num_threads());
+        flags_.assign(omp_get_num_threads(), ThreadFlags{});
       }  // implicit barrier
-      compute_forces(model, s);
-      kick(model, s);
-#pragma omp single
-      failure = check_stability(model, s);
-      if (failure.kind) break;  // every thread sees the same value after the barrier
+      const int tid = omp_get_thread_num(), threads = omp_get_num_threads();
+      ThreadFlags& mine = flags_[tid];
+      const auto [first, last] = chunk(model.n, tid, threads);
+      for (int i = first; i < last; ++i) kick_drift(model, s, i, mine);
+      barrier_.wait();
+      for (int it = 0; it < n_steps; ++it) {
+        if (tid == 0) {
+          s.time += model.dt;
+          ++s.step;
+          s.drum_angle += model.omega * model.dt;
+        }
+        bool moved = false;
+        for (const ThreadFlags& t : flags_) moved = moved || t.rebuild;
+        if (moved) {
+          barrier_.wait();  // everyone has read the flags
+          mine.rebuild = false;
+          if (tid == 0) rebuild();
+          barrier_.wait();
+        }
+        const auto [pair_first, pair_last] = chunk(neighbors_.pair_count(), tid, threads);
+        for (int k = pair_first; k < pair_last; ++k) pair_force(model, s, k);
+        barrier_.wait();
+        const bool last_step = it + 1 == n_steps;
+        for (int i = first; i < last; ++i) {
+          finish_tablet(model, s, i, mine);
+          if (!last_step) kick_drift(model, s, i, mine);
+        }
+        barrier_.wait();
+        bool any_failure = false;
+        for (const ThreadFlags& t : flags_) any_failure = any_failure || t.failure.kind != 0;
+        if (any_failure) break;  // every thread sees the same flags after the barrier
+      }
     }
-    if (failure.kind) throw RunError(describe(failure, model, s));
+    for (const ThreadFlags& t : flags_) max_overlap_ = std::max(max_overlap_, t.max_overlap);
+    for (const ThreadFlags& t : flags_)
+      if (t.failure.kind && !failure.kind) failure = t.failure;
   }
 
   double max_overlap_ratio() const override { return max_overlap_; }
@@ -95,6 +147,7 @@ class DemBackend final : public Backend {
   bool can_checkpoint() const override { return true; }
   void save(BlobWriter& w) const override {
     w.put(max_overlap_);
+    w.put_vector(order_);
     w.put_vector(force_);
     w.put_vector(torque_);
     w.put_vector(wall_history_);
@@ -102,17 +155,116 @@ class DemBackend final : public Backend {
   }
   void load(const Model& model, BlobReader& r) override {
     max_overlap_ = r.get<double>();
+    r.get_vector(order_);
     r.get_vector(force_);
     r.get_vector(torque_);
     r.get_vector(wall_history_);
     neighbors_.load(r);
-    if (force_.size() != 3 * static_cast<std::size_t>(model.n) ||
-        wall_history_.size() != 3 * static_cast<std::size_t>(model.n) * n_walls_)
+    const std::size_t n = static_cast<std::size_t>(model.n);
+    std::vector<char> seen(n, 0);
+    bool permutation = order_.size() == n;
+    for (std::size_t k = 0; permutation && k < n; ++k) {
+      const int c = order_[k];
+      permutation = c >= 0 && static_cast<std::size_t>(c) < n && !seen[c];
+      if (permutation) seen[c] = 1;
+    }
+    if (!permutation || force_.size() != 3 * n || wall_history_.size() != 3 * n * n_walls_ ||
+        neighbors_.pair_count() < 0)
       throw InputError("checkpoint: DEM state does not match the scene");
-    on_rebuild(model);
+    // The model in the saved tablet order; the state follows at the next step's copy_in.
+    m_ = model;
+    for (std::size_t k = 0; k < n; ++k) {
+      const int c = order_[k];
+      m_.radius[k] = model.radius[c];
+      m_.mass[k] = model.mass[c];
+      m_.inv_mass[k] = model.inv_mass[c];
+      m_.inv_inertia[k] = model.inv_inertia[c];
+    }
+    w_.resize(model.n);
+    update_wall_coefficients();
+    on_rebuild(m_);
   }
 
  private:
+  // A neighbour-list build, preceded by spatial sorting: the tablets are renumbered in cell order
+  // (everything per tablet moves with them: state, model properties, forces, wall springs), and
+  // the list is built in the new numbering, carrying the pair springs over.
+  void rebuild() {
+    const int n = m_.n;
+    neighbors_.cell_order(n, w_.pos.data(), m_.r_max, skin_, new_order_);
+    permute(w_.pos, 3);
+    permute(w_.vel, 3);
+    permute(w_.omega, 3);
+    permute(w_.quat, 4);
+    permute(w_.id, 1);
+    permute(m_.radius, 1);
+    permute(m_.mass, 1);
+    permute(m_.inv_mass, 1);
+    permute(m_.inv_inertia, 1);
+    permute(force_, 3);
+    permute(torque_, 3);
+    permute(wall_history_, 3 * n_walls_);
+    permute(order_, 1);
+    update_wall_coefficients();
+    neighbors_.build(n, w_.pos.data(), m_.radius.data(), m_.r_max, skin_, new_order_.data());
+    on_rebuild(m_);
+  }
+
+  // v (n x width) reordered so that its k-th row is old row new_order_[k].
+  template <class T>
+  void permute(std::vector<T>& v, int width) {
+    std::vector<T>& tmp = scratch<T>();
+    tmp.resize(v.size());
+    for (std::size_t k = 0; k < new_order_.size(); ++k) {
+      const std::size_t from = static_cast<std::size_t>(new_order_[k]) * width;
+      for (int d = 0; d < width; ++d) tmp[k * width + d] = v[from + d];
+    }
+    v.swap(tmp);
+  }
+  template <class T>
+  std::vector<T>& scratch() {
+    if constexpr (std::is_same_v<T, int>) return scratch_int_;
+    else return scratch_double_;
+  }
+
+  void update_wall_coefficients() {
+    wall_coeff_.resize(m_.n);
+    for (int i = 0; i < m_.n; ++i)
+      wall_coeff_[i] = contact_coefficients(m_.tablet_wall, m_.tangential_damping, m_.radius[i],
+                                            m_.mass[i]);
+  }
+
+  // The caller's state into the backend's order, and back.
+  void copy_in(const State& s) {
+    for (int k = 0; k < m_.n; ++k) {
+      const int c = order_[k];
+      w_.id[k] = s.id[c];
+      for (int d = 0; d < 3; ++d) {
+        w_.pos[3 * k + d] = s.pos[3 * c + d];
+        w_.vel[3 * k + d] = s.vel[3 * c + d];
+        w_.omega[3 * k + d] = s.omega[3 * c + d];
+      }
+      for (int d = 0; d < 4; ++d) w_.quat[4 * k + d] = s.quat[4 * c + d];
+    }
+    w_.time = s.time;
+    w_.step = s.step;
+    w_.drum_angle = s.drum_angle;
+  }
+  void copy_out(State& s) const {
+    for (int k = 0; k < m_.n; ++k) {
+      const int c = order_[k];
+      for (int d = 0; d < 3; ++d) {
+        s.pos[3 * c + d] = w_.pos[3 * k + d];
+        s.vel[3 * c + d] = w_.vel[3 * k + d];
+        s.omega[3 * c + d] = w_.omega[3 * k + d];
+      }
+      for (int d = 0; d < 4; ++d) s.quat[4 * c + d] = w_.quat[4 * k + d];
+    }
+    s.time = w_.time;
+    s.step = w_.step;
+    s.drum_angle = w_.drum_angle;
+  }
+
   // After a neighbour-list build: grow the pair buffers (with headroom, so steady runs stop
   // allocating) and fill in each pair's contact coefficients.
   void on_rebuild(const Model& model) {
@@ -146,21 +298,45 @@ class DemBackend final : public Backend {
     for (int d = 0; d < 3; ++d) w[d] += half * torque_[3 * i + d] * ii;
   }
 
-  // First half kick and drift (inside the parallel region).
-  void kick_drift(const Model& model, State& s) {
-#pragma omp for schedule(static)
-    for (int i = 0; i < model.n; ++i) {
-      half_kick(model, s, i);
-      double* x = &s.pos[3 * i];
-      for (int d = 0; d < 3; ++d) x[d] += model.dt * s.vel[3 * i + d];
-      rotate_quaternion(&s.quat[4 * i], &s.omega[3 * i], model.dt);
-    }
+  // Thread t's contiguous share [first, last) of n items (ascending in t: thread order is item
+  // order, which makes "the first failure" the same at every thread count).
+  static std::pair<int, int> chunk(int n, int t, int threads) {
+    const long long b = static_cast<long long>(n) * t / threads;
+    const long long e = static_cast<long long>(n) * (t + 1) / threads;
+    return {static_cast<int>(b), static_cast<int>(e)};
   }
 
-  // Second half kick.
-  void kick(const Model& model, State& s) {
-#pragma omp for schedule(static)
-    for (int i = 0; i < model.n; ++i) half_kick(model, s, i);
+  // First half kick and drift of tablet i; notes when it has moved far enough to need a rebuild.
+  void kick_drift(const Model& model, State& s, int i, ThreadFlags& flags) {
+    half_kick(model, s, i);
+    double* x = &s.pos[3 * i];
+    for (int d = 0; d < 3; ++d) x[d] += model.dt * s.vel[3 * i + d];
+    rotate_quaternion(&s.quat[4 * i], &s.omega[3 * i], model.dt);
+    if (neighbors_.moved_beyond_skin(i, x)) flags.rebuild = true;
+  }
+
+  // Tablet i after the pair phase: its force and torque, the second half kick, and the
+  // instability guard (excessive overlap, a non-finite value, outside the drum).
+  void finish_tablet(const Model& model, State& s, int i, ThreadFlags& flags) {
+    double worst = 0;
+    int worst_j = -1;
+    gather(model, s, i, worst, worst_j);
+    half_kick(model, s, i);
+    flags.max_overlap = std::max(flags.max_overlap, worst);
+    if (flags.failure.kind) return;
+    if (worst > model.max_overlap) {
+      flags.failure = {1, i, worst_j, worst};
+      return;
+    }
+    const Vec3 x = s.position(i), v = s.velocity(i);
+    const bool finite = std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z);
+    bool outside = false;
+    if (model.drum_enabled) {
+      outside = x.x * x.x + x.y * x.y > model.drum_radius * model.drum_radius;
+      if (model.end_walls != EndWalls::kNone)
+        outside = outside || std::abs(x.z) > model.drum_half_length;
+    }
+    if (!finite || outside) flags.failure = {finite ? 3 : 2, i, -1, 0};
   }
 
   static void rotate_quaternion(double* q, const double* w, double dt) {
@@ -220,84 +396,51 @@ class DemBackend final : public Backend {
     worst = std::max(worst, delta / ri);
   }
 
-  // Forces and torques for the current positions (inside the parallel region).
-  void compute_forces(const Model& model, const State& s) {
-    const int n = model.n;
-    const int pairs = neighbors_.pair_count();
-#pragma omp for schedule(static)
-    for (int k = 0; k < pairs; ++k) pair_force(model, s, k);
-
-    // Phase 2: gather pairs in a fixed order, then walls.
+  // Force and torque on tablet i from its pairs (in a fixed order: first the pairs it owns, then
+  // those where it is the partner, each by increasing pair index) and its walls, into force_ and
+  // torque_; worst = largest overlap ratio, worst_j its partner (-1 = a wall).
+  void gather(const Model& model, const State& s, int i, double& worst, int& worst_j) {
     const double omega_end = model.end_walls == EndWalls::kRotating ? model.omega : 0.0;
-#pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) {
-      const double ri = model.radius[i];
-      Vec3 f, t;
-      double worst = 0;
-      int worst_j = -1;
-      for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k) {
-        f += Vec3::load(&pair_force_[3 * k]);
-        t += Vec3::load(&pair_couple_[3 * k]) * ri;
-        if (pair_overlap_[k] > worst) { worst = pair_overlap_[k]; worst_j = neighbors_.partner(k); }
-      }
-      // As the partner: -F, and the couple R_j n x F_t with the same sign as the owner's.
-      for (int r = neighbors_.reverse_begin(i); r < neighbors_.reverse_end(i); ++r) {
-        const int k = neighbors_.reverse_pair(r);
-        f -= Vec3::load(&pair_force_[3 * k]);
-        t += Vec3::load(&pair_couple_[3 * k]) * ri;
-        if (pair_overlap_[k] > worst) { worst = pair_overlap_[k]; worst_j = neighbors_.first_of(k); }
-      }
-      double wall_worst = 0;
-      const Vec3 x = s.position(i);
-      if (model.drum_enabled) {
-        const double rho = std::sqrt(x.x * x.x + x.y * x.y);
-        if (rho > 0) {
-          const Vec3 nrm{x.x / rho, x.y / rho, 0.0};
-          const Vec3 c = x + nrm * ri;  // contact point
-          wall_contact(model, s, i, kCylinder, rho + ri - model.drum_radius, nrm,
-                       Vec3{-model.omega * c.y, model.omega * c.x, 0.0}, f, t, wall_worst);
-        }
-        if (model.end_walls != EndWalls::kNone) {
-          const double h = model.drum_half_length;
-          wall_contact(model, s, i, kEndLow, ri - (x.z + h), Vec3{0, 0, -1},
-                       Vec3{-omega_end * x.y, omega_end * x.x, 0.0}, f, t, wall_worst);
-          wall_contact(model, s, i, kEndHigh, x.z + ri - h, Vec3{0, 0, 1},
-                       Vec3{-omega_end * x.y, omega_end * x.x, 0.0}, f, t, wall_worst);
-        }
-      }
-      for (std::size_t p = 0; p < model.planes.size(); ++p) {
-        const PlaneDef& pl = model.planes[p];
-        wall_contact(model, s, i, kFirstPlane + static_cast<int>(p),
-                     ri - dot(x - pl.point, pl.normal), -pl.normal, Vec3{}, f, t, wall_worst);
-      }
-      if (wall_worst > worst) { worst = wall_worst; worst_j = -1; }
-      f.store(&force_[3 * i]);
-      t.store(&torque_[3 * i]);
-      overlap_[i] = worst;
-      partner_of_worst_[i] = worst_j;
+    const double ri = model.radius[i];
+    Vec3 f, t;
+    for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k) {
+      f += Vec3::load(&pair_force_[3 * k]);
+      t += Vec3::load(&pair_couple_[3 * k]) * ri;
+      if (pair_overlap_[k] > worst) { worst = pair_overlap_[k]; worst_j = neighbors_.partner(k); }
     }
-  }
-
-  // Instability guard: excessive overlap, NaN, a tablet outside the drum. Serial, in tablet order.
-  Failure check_stability(const Model& model, const State& s) {
-    Failure fail;
-    double step_max = 0;
-    for (int i = 0; i < model.n; ++i) {
-      const double o = overlap_[i];
-      step_max = std::max(step_max, o);
-      if (!fail.kind && o > model.max_overlap) fail = {1, i, partner_of_worst_[i], o};
-      const Vec3 x = s.position(i), v = s.velocity(i);
-      const bool finite = std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z);
-      bool outside = false;
-      if (model.drum_enabled) {
-        outside = x.x * x.x + x.y * x.y > model.drum_radius * model.drum_radius;
-        if (model.end_walls != EndWalls::kNone)
-          outside = outside || std::abs(x.z) > model.drum_half_length;
-      }
-      if (!fail.kind && (!finite || outside)) fail = {finite ? 3 : 2, i, -1, 0};
+    // As the partner: -F, and the couple R_j n x F_t with the same sign as the owner's.
+    for (int r = neighbors_.reverse_begin(i); r < neighbors_.reverse_end(i); ++r) {
+      const int k = neighbors_.reverse_pair(r);
+      f -= Vec3::load(&pair_force_[3 * k]);
+      t += Vec3::load(&pair_couple_[3 * k]) * ri;
+      if (pair_overlap_[k] > worst) { worst = pair_overlap_[k]; worst_j = neighbors_.first_of(k); }
     }
-    max_overlap_ = std::max(max_overlap_, step_max);
-    return fail;
+    double wall_worst = 0;
+    const Vec3 x = s.position(i);
+    if (model.drum_enabled) {
+      const double rho = std::sqrt(x.x * x.x + x.y * x.y);
+      if (rho > 0) {
+        const Vec3 nrm{x.x / rho, x.y / rho, 0.0};
+        const Vec3 c = x + nrm * ri;  // contact point
+        wall_contact(model, s, i, kCylinder, rho + ri - model.drum_radius, nrm,
+                     Vec3{-model.omega * c.y, model.omega * c.x, 0.0}, f, t, wall_worst);
+      }
+      if (model.end_walls != EndWalls::kNone) {
+        const double h = model.drum_half_length;
+        wall_contact(model, s, i, kEndLow, ri - (x.z + h), Vec3{0, 0, -1},
+                     Vec3{-omega_end * x.y, omega_end * x.x, 0.0}, f, t, wall_worst);
+        wall_contact(model, s, i, kEndHigh, x.z + ri - h, Vec3{0, 0, 1},
+                     Vec3{-omega_end * x.y, omega_end * x.x, 0.0}, f, t, wall_worst);
+      }
+    }
+    for (std::size_t p = 0; p < model.planes.size(); ++p) {
+      const PlaneDef& pl = model.planes[p];
+      wall_contact(model, s, i, kFirstPlane + static_cast<int>(p),
+                   ri - dot(x - pl.point, pl.normal), -pl.normal, Vec3{}, f, t, wall_worst);
+    }
+    if (wall_worst > worst) { worst = wall_worst; worst_j = -1; }
+    f.store(&force_[3 * i]);
+    t.store(&torque_[3 * i]);
   }
 
   static std::string describe(const Failure& f, const Model& model, const State& s) {
@@ -325,9 +468,15 @@ class DemBackend final : public Backend {
   }
 
   int threads_ = 1;
+  Model m_;                               // the model, per-tablet arrays in the backend's order
+  State w_;                               // the state in the backend's order
+  std::vector<int> order_;                // the caller's index of the backend's tablet k (n)
+  std::vector<int> new_order_;            // scratch: the next renumbering (new k -> old k)
+  std::vector<double> scratch_double_;
+  std::vector<int> scratch_int_;
   std::vector<double> force_, torque_;    // per tablet (n x 3)
-  std::vector<double> overlap_;           // worst overlap ratio of each tablet this step (n)
-  std::vector<int> partner_of_worst_;     // its partner (-1 = a wall) (n)
+  std::vector<ThreadFlags> flags_;        // one per thread (own cache line)
+  dem::SpinBarrier barrier_;
   std::vector<double> pair_force_;        // force on the pair's owner (pairs x 3)
   std::vector<double> pair_couple_;       // n x F_t of the pair (pairs x 3)
   std::vector<double> pair_overlap_;      // overlap / min radius (pairs)

@@ -17,16 +17,7 @@ bool NeighborList::needs_rebuild(int n, const double* pos) const {
   return false;
 }
 
-void NeighborList::build(int n, const double* pos, const double* radius, double r_max,
-                         double skin) {
-  skin_ = skin;
-  ++builds_;
-  // Keep the old list for the history carry-over.
-  old_start_.swap(start_);
-  old_partner_.swap(partner_);
-  old_history_.swap(history_);
-  const bool have_old = static_cast<int>(old_start_.size()) == n + 1;
-
+void NeighborList::bin(int n, const double* pos, double r_max, double skin) {
   // Grid over the bounding box; cell >= 2 r_max + skin. Cap the cell count at ~2n + 64 so one
   // stray tablet far away cannot blow up memory (cells just grow larger).
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
@@ -36,7 +27,7 @@ void NeighborList::build(int n, const double* pos, const double* radius, double 
       hi[d] = std::max(hi[d], pos[3 * i + d]);
     }
   double cell = 2 * r_max + skin;
-  int dims[3];
+  int* dims = grid_dims_;
   for (;;) {
     long long total = 1;
     for (int d = 0; d < 3; ++d) {
@@ -46,8 +37,10 @@ void NeighborList::build(int n, const double* pos, const double* radius, double 
     if (total <= 2LL * n + 64) break;
     cell *= 1.5;
   }
+  for (int d = 0; d < 3; ++d) grid_lo_[d] = n > 0 ? lo[d] : 0;
+  grid_cell_ = cell;
   const int n_cells = dims[0] * dims[1] * dims[2];
-  auto cell_coord = [&](int i, int d) {
+  auto coord = [&](int i, int d) {
     return std::min(dims[d] - 1, static_cast<int>((pos[3 * i + d] - lo[d]) / cell));
   };
 
@@ -55,7 +48,7 @@ void NeighborList::build(int n, const double* pos, const double* radius, double 
   cell_of_.resize(n);
   cell_start_.assign(n_cells + 1, 0);
   for (int i = 0; i < n; ++i) {
-    const int c = (cell_coord(i, 2) * dims[1] + cell_coord(i, 1)) * dims[0] + cell_coord(i, 0);
+    const int c = (coord(i, 2) * dims[1] + coord(i, 1)) * dims[0] + coord(i, 0);
     cell_of_[i] = c;
     ++cell_start_[c + 1];
   }
@@ -63,15 +56,37 @@ void NeighborList::build(int n, const double* pos, const double* radius, double 
   cell_items_.resize(n);
   cell_cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (int i = 0; i < n; ++i) cell_items_[cell_cursor_[cell_of_[i]]++] = i;
+}
 
-  // Pairs within r_i + r_j + skin, partners of each i sorted by j.
+void NeighborList::cell_order(int n, const double* pos, double r_max, double skin,
+                              std::vector<int>& order) {
+  bin(n, pos, r_max, skin);
+  order.assign(cell_items_.begin(), cell_items_.end());
+}
+
+void NeighborList::build(int n, const double* pos, const double* radius, double r_max,
+                         double skin, const int* old_index) {
+  skin_ = skin;
+  ++builds_;
+  // Keep the old list for the history carry-over.
+  old_start_.swap(start_);
+  old_partner_.swap(partner_);
+  old_history_.swap(history_);
+  const bool have_old = static_cast<int>(old_start_.size()) == n + 1;
+
+  bin(n, pos, r_max, skin);
+  const int* dims = grid_dims_;
+  auto cell_coord = [&](int i, int d) {
+    return std::min(dims[d] - 1, static_cast<int>((pos[3 * i + d] - grid_lo_[d]) / grid_cell_));
+  };
+
+  // Pairs within r_i + r_j + skin, in cell-scan order.
   start_.resize(n + 1);
   partner_.clear();
   start_[0] = 0;
   for (int i = 0; i < n; ++i) {
     const double xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
     const int cx = cell_coord(i, 0), cy = cell_coord(i, 1), cz = cell_coord(i, 2);
-    const std::size_t first = partner_.size();
     for (int dz = -1; dz <= 1; ++dz) {
       const int z = cz + dz;
       if (z < 0 || z >= dims[2]) continue;
@@ -93,21 +108,23 @@ void NeighborList::build(int n, const double* pos, const double* radius, double 
         }
       }
     }
-    std::sort(partner_.begin() + first, partner_.end());
     start_[i + 1] = static_cast<int>(partner_.size());
   }
 
-  // Carry history over: merge i's old and new sorted partner lists.
+  // Carry history over: find each new pair (i, j) in the old list, in the row of whichever of
+  // the two owned it then (rows are short: a tablet has a handful of neighbours).
   history_.assign(3 * partner_.size(), 0.0);
   if (have_old) {
     for (int i = 0; i < n; ++i) {
-      int a = old_start_[i];
-      const int a_end = old_start_[i + 1];
-      for (int b = start_[i]; b < start_[i + 1] && a < a_end; ++b) {
-        while (a < a_end && old_partner_[a] < partner_[b]) ++a;
-        if (a < a_end && old_partner_[a] == partner_[b]) {
-          for (int d = 0; d < 3; ++d) history_[3 * b + d] = old_history_[3 * a + d];
-          ++a;
+      const int oi = old_index ? old_index[i] : i;
+      for (int b = start_[i]; b < start_[i + 1]; ++b) {
+        const int oj = old_index ? old_index[partner_[b]] : partner_[b];
+        const int owner = std::min(oi, oj), other = std::max(oi, oj);
+        const double sign = owner == oi ? 1.0 : -1.0;  // the spring acts on the owner
+        for (int a = old_start_[owner]; a < old_start_[owner + 1]; ++a) {
+          if (old_partner_[a] != other) continue;
+          for (int d = 0; d < 3; ++d) history_[3 * b + d] = sign * old_history_[3 * a + d];
+          break;
         }
       }
     }

@@ -1,12 +1,16 @@
 // Verlet neighbour list with a skin, built from a cell grid; stores the Cundall-Strack history
 // of every listed pair next to the pair (LAMMPS style).
 //
-// Design: a half list in CSR form (pairs i < j, each i's partners sorted by j). A uniform grid
-// with cells >= 2 r_max + skin over the tablets' bounding box sorts tablets into cells (counting
-// sort, no allocation after warm-up); each tablet scans the 27 cells around it. The list is
-// rebuilt when any tablet has moved more than skin/2 since the last build, which guarantees no
-// contact is missed. At a rebuild, the history of pairs present in both lists is carried over by
-// a merge of the sorted partner lists; pairs that drop out had separated (history zero anyway).
+// Design: a half list in CSR form (pairs i < j, each i's partners in cell-scan order). A uniform
+// grid with cells >= 2 r_max + skin over the tablets' bounding box sorts tablets into cells
+// (counting sort, no allocation after warm-up); each tablet scans the 27 cells around it. The
+// list is rebuilt when any tablet has moved more than skin/2 since the last build, which
+// guarantees no contact is missed. The same grid gives the cell order the DEM backend renumbers
+// its tablets by (spatial sorting: neighbours in space are neighbours in memory, and each
+// thread's contiguous share of tablets is a compact region). At a rebuild, the history of pairs
+// present in both lists is carried over through that renumbering (a short search of the old
+// owner's row; a pair whose owner changes gets its spring negated); pairs that drop out had
+// separated (history zero anyway).
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -17,10 +21,20 @@ namespace drumsim::dem {
 
 class NeighborList {
  public:
+  // The tablets in cell order: order[k] = index of the tablet that comes k-th (a permutation).
+  void cell_order(int n, const double* pos, double r_max, double skin, std::vector<int>& order);
   // Builds the list for positions pos (n x 3) and radii; carries history over from the old list.
-  void build(int n, const double* pos, const double* radius, double r_max, double skin);
+  // old_index[i] = the index tablet i had when the old list was built (nullptr: unchanged).
+  void build(int n, const double* pos, const double* radius, double r_max, double skin,
+             const int* old_index = nullptr);
   // True when some tablet has moved more than skin/2 since the last build.
   bool needs_rebuild(int n, const double* pos) const;
+  // True when tablet i (now at x) has moved more than skin/2 since the last build.
+  bool moved_beyond_skin(int i, const double* x) const {
+    const double* x0 = &pos_at_build_[3 * i];
+    const double dx = x[0] - x0[0], dy = x[1] - x0[1], dz = x[2] - x0[2];
+    return dx * dx + dy * dy + dz * dz > 0.25 * skin_ * skin_;
+  }
 
   int pair_begin(int i) const { return start_[i]; }
   int pair_end(int i) const { return start_[i + 1]; }
@@ -49,6 +63,14 @@ class NeighborList {
   std::vector<int> rev_start_;    // CSR offsets of the transposed list (n + 1)
   std::vector<int> rev_pair_;     // pair indices k with partner_[k] == j, grouped by j
   std::vector<double> pos_at_build_;  // (n x 3)
+
+  // Sorts tablets into grid cells (cell_of_, cell_start_, cell_items_, grid_*).
+  void bin(int n, const double* pos, double r_max, double skin);
+
+  // The grid of the last bin().
+  double grid_lo_[3] = {0, 0, 0};
+  double grid_cell_ = 1;
+  int grid_dims_[3] = {1, 1, 1};
 
   // Scratch reused across builds.
   std::vector<int> old_start_, old_partner_;

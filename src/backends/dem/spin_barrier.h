@@ -1,0 +1,51 @@
+// A sense-reversing spin barrier for the DEM step's phases.
+//
+// Why not `#pragma omp barrier`: libgomp's barrier spins briefly and then sleeps in a futex, and
+// on a virtual machine the wake-up costs 6-10 us (measured here, 2026-12-16; 1.4 us with
+// OMP_WAIT_POLICY=active, which must be set before the program starts). The step has two to
+// three barriers per ~100 us, so that alone costs 20 %. This barrier spins with a pause
+// instruction and yields the core after a while, so an oversubscribed machine still progresses.
+#pragma once
+#include <atomic>
+#include <thread>
+
+namespace drumsim::dem {
+
+class SpinBarrier {
+ public:
+  // Not thread-safe: call while no thread waits.
+  void reset(int threads) {
+    threads_ = threads;
+    count_.store(0, std::memory_order_relaxed);
+  }
+
+  void wait() {
+    if (threads_ <= 1) return;
+    const unsigned generation = generation_.load(std::memory_order_acquire);
+    if (count_.fetch_add(1, std::memory_order_acq_rel) + 1 == threads_) {
+      count_.store(0, std::memory_order_relaxed);
+      generation_.fetch_add(1, std::memory_order_release);
+      return;
+    }
+    for (int spins = 0; generation_.load(std::memory_order_acquire) == generation; ++spins) {
+      if (spins < kSpinsBeforeYield) {
+        pause();
+      } else {
+        std::this_thread::yield();
+      }
+    }
+  }
+
+ private:
+  static constexpr int kSpinsBeforeYield = 1 << 14;
+  static void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
+  int threads_ = 1;
+  alignas(64) std::atomic<int> count_{0};
+  alignas(64) std::atomic<unsigned> generation_{0};
+};
+
+}  // namespace drumsim::dem
