@@ -1,6 +1,7 @@
 // Analytic checks of motion: free fall, sliding to rolling, energy, co-rotation with the drum.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -25,6 +26,35 @@ TEST(Motion, FreeFallIsExact) {
     EXPECT_NEAR(sim.x(0).y, 0.2 * t - 0.5 * 9.81 * t * t, 1e-10);
     EXPECT_NEAR(sim.v(0).y, 0.2 - 9.81 * t, 1e-10);
   }
+}
+
+// A free tablet spinning at constant w about a fixed axis a turns by theta about a:
+// q = (cos theta/2, sin theta/2 a). The first-order update q += dt/2 (0, w) q turns by exactly
+// 2 atan(|w| dt / 2) per step (its normalisation only rescales q), i.e. theta = |w| t (1 - (|w|
+// dt)^2 / 12 + ...). Tolerance 1e-9 per component against that discrete angle after 0.3 s at
+// 80 rad/s (3000 steps; round-off only), and the discrete angle is within 1e-5 relative of
+// |w| t. The caller always receives unit quaternions (1e-14), and splitting the steps over calls
+// of odd lengths (the backend renormalises on every 16th step by step number) gives
+// bit-identical orientations.
+TEST(Motion, SpinTurnsTheOrientationAtOmegaAndStaysUnit) {
+  Scene s = bare_scene(0.9, 0.3);
+  TabletSet t = tablets({{0, 0, 0}}, {{0, 0, 0}}, kR);
+  const Vec3 axis = normalized(Vec3{1, 2, 2});
+  const double w = 80, dt = 1e-4;
+  (axis * w).store(t.omega.data());
+  Sim whole(s, t, dt), pieces(s, t, dt);
+  whole.step(3000);
+  for (int done = 0, len = 7; done < 3000; done += len, len = len * 3 % 41 + 1)
+    pieces.step(std::min(len, 3000 - done));
+  const double theta = 3000 * 2 * std::atan(w * dt / 2);
+  EXPECT_NEAR(theta / (w * 0.3), 1.0, 1e-5);
+  const double* q = whole.state.quat.data();
+  EXPECT_NEAR(q[0], std::cos(theta / 2), 1e-9);
+  EXPECT_NEAR(q[1], std::sin(theta / 2) * axis.x, 1e-9);
+  EXPECT_NEAR(q[2], std::sin(theta / 2) * axis.y, 1e-9);
+  EXPECT_NEAR(q[3], std::sin(theta / 2) * axis.z, 1e-9);
+  EXPECT_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1.0, 1e-14);
+  for (int d = 0; d < 4; ++d) EXPECT_EQ(q[d], pieces.state.quat[d]) << d;
 }
 
 // A sphere launched sliding (no spin) on a plane with friction mu: kinetic friction decelerates

@@ -148,6 +148,7 @@ class DemBackend final : public Backend {
   void save(BlobWriter& w) const override {
     w.put(max_overlap_);
     w.put_vector(order_);
+    w.put_vector(w_.quat);
     w.put_vector(force_);
     w.put_vector(torque_);
     w.put_vector(wall_history_);
@@ -156,6 +157,8 @@ class DemBackend final : public Backend {
   void load(const Model& model, BlobReader& r) override {
     max_overlap_ = r.get<double>();
     r.get_vector(order_);
+    std::vector<double> quat;
+    r.get_vector(quat);
     r.get_vector(force_);
     r.get_vector(torque_);
     r.get_vector(wall_history_);
@@ -168,7 +171,7 @@ class DemBackend final : public Backend {
       permutation = c >= 0 && static_cast<std::size_t>(c) < n && !seen[c];
       if (permutation) seen[c] = 1;
     }
-    if (!permutation || force_.size() != 3 * n || wall_history_.size() != 3 * n * n_walls_ ||
+    if (!permutation || quat.size() != 4 * n || force_.size() != 3 * n || wall_history_.size() != 3 * n * n_walls_ ||
         neighbors_.pair_count() < 0)
       throw InputError("checkpoint: DEM state does not match the scene");
     // The model in the saved tablet order; the state follows at the next step's copy_in.
@@ -181,6 +184,7 @@ class DemBackend final : public Backend {
       m_.inv_inertia[k] = model.inv_inertia[c];
     }
     w_.resize(model.n);
+    w_.quat.swap(quat);
     update_wall_coefficients();
     on_rebuild(m_);
   }
@@ -234,7 +238,8 @@ class DemBackend final : public Backend {
                                             m_.mass[i]);
   }
 
-  // The caller's state into the backend's order, and back.
+  // The caller's state into the backend's order, and back. Orientations are the backend's own
+  // (renormalised only every 16th step, see rotate_quaternion); the caller gets unit copies.
   void copy_in(const State& s) {
     for (int k = 0; k < m_.n; ++k) {
       const int c = order_[k];
@@ -244,7 +249,6 @@ class DemBackend final : public Backend {
         w_.vel[3 * k + d] = s.vel[3 * c + d];
         w_.omega[3 * k + d] = s.omega[3 * c + d];
       }
-      for (int d = 0; d < 4; ++d) w_.quat[4 * k + d] = s.quat[4 * c + d];
     }
     w_.time = s.time;
     w_.step = s.step;
@@ -258,7 +262,9 @@ class DemBackend final : public Backend {
         s.vel[3 * c + d] = w_.vel[3 * k + d];
         s.omega[3 * c + d] = w_.omega[3 * k + d];
       }
-      for (int d = 0; d < 4; ++d) s.quat[4 * c + d] = w_.quat[4 * k + d];
+      const double* q = &w_.quat[4 * k];
+      const double inv = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      for (int d = 0; d < 4; ++d) s.quat[4 * c + d] = q[d] * inv;
     }
     s.time = w_.time;
     s.step = w_.step;
@@ -311,7 +317,7 @@ class DemBackend final : public Backend {
     half_kick(model, s, i);
     double* x = &s.pos[3 * i];
     for (int d = 0; d < 3; ++d) x[d] += model.dt * s.vel[3 * i + d];
-    rotate_quaternion(&s.quat[4 * i], &s.omega[3 * i], model.dt);
+    rotate_quaternion(&s.quat[4 * i], &s.omega[3 * i], model.dt, s.step % 16 == 0);
     if (neighbors_.moved_beyond_skin(i, x)) flags.rebuild = true;
   }
 
@@ -339,15 +345,18 @@ class DemBackend final : public Backend {
     if (!finite || outside) flags.failure = {finite ? 3 : 2, i, -1, 0};
   }
 
-  static void rotate_quaternion(double* q, const double* w, double dt) {
-    // dq/dt = 1/2 (0, w) (x) q
+  // dq/dt = 1/2 (0, w) (x) q, first order. The step grows |q|^2 by 1 + (w dt/2)^2 (< 1e-4 for
+  // 200 rad/s); normalising on every 16th step (by step number, so a resumed run does the same)
+  // keeps |q| within 1e-3 of 1 and saves a square root and a division per tablet-step.
+  // Orientation does not enter the forces of spheres; it is output for rendering.
+  static void rotate_quaternion(double* q, const double* w, double dt, bool normalise) {
     const double h = 0.5 * dt;
     const double qw = q[0], qx = q[1], qy = q[2], qz = q[3];
     const double nw = qw + h * (-w[0] * qx - w[1] * qy - w[2] * qz);
     const double nx = qx + h * (w[0] * qw + w[1] * qz - w[2] * qy);
     const double ny = qy + h * (-w[0] * qz + w[1] * qw + w[2] * qx);
     const double nz = qz + h * (w[0] * qy - w[1] * qx + w[2] * qw);
-    const double inv = 1.0 / std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
+    const double inv = normalise ? 1.0 / std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz) : 1.0;
     q[0] = nw * inv; q[1] = nx * inv; q[2] = ny * inv; q[3] = nz * inv;
   }
 
@@ -418,8 +427,16 @@ class DemBackend final : public Backend {
     double wall_worst = 0;
     const Vec3 x = s.position(i);
     if (model.drum_enabled) {
-      const double rho = std::sqrt(x.x * x.x + x.y * x.y);
-      if (rho > 0) {
+      // Most tablets are away from the mantle: test rho^2 against a bound a little inside the
+      // contact distance first, and take the square root only near the wall (wall_contact
+      // then decides with the exact overlap, so the result is the same as always taking it).
+      const double rho2 = x.x * x.x + x.y * x.y;
+      const double inner = model.drum_radius - ri;
+      if (inner > 0 && rho2 < inner * inner * (1 - 1e-9)) {
+        double* hist = &wall_history_[3 * (static_cast<std::size_t>(i) * n_walls_ + kCylinder)];
+        hist[0] = hist[1] = hist[2] = 0;
+      } else if (rho2 > 0) {
+        const double rho = std::sqrt(rho2);
         const Vec3 nrm{x.x / rho, x.y / rho, 0.0};
         const Vec3 c = x + nrm * ri;  // contact point
         wall_contact(model, s, i, kCylinder, rho + ri - model.drum_radius, nrm,

@@ -80,12 +80,18 @@ void NeighborList::build(int n, const double* pos, const double* radius, double 
     return std::min(dims[d] - 1, static_cast<int>((pos[3 * i + d] - grid_lo_[d]) / grid_cell_));
   };
 
-  // Pairs within r_i + r_j + skin, in cell-scan order.
+  // Pairs within r_i + r_j + skin. When the tablets are numbered in cell order (the DEM backend
+  // renumbers them with cell_order() just before), i < j exactly when j's cell comes after i's or
+  // j follows i in the same cell, so each pair is found once by scanning i's own cell past i and
+  // the 13 neighbour cells that come after it. Otherwise all 27 cells, keeping j > i.
+  bool sorted = true;
+  for (int k = 0; k < n && sorted; ++k) sorted = cell_items_[k] == k;
   start_.resize(n + 1);
   partner_.clear();
   start_[0] = 0;
   for (int i = 0; i < n; ++i) {
     const double xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
+    const double ri = radius[i];
     const int cx = cell_coord(i, 0), cy = cell_coord(i, 1), cz = cell_coord(i, 2);
     for (int dz = -1; dz <= 1; ++dz) {
       const int z = cz + dz;
@@ -96,11 +102,15 @@ void NeighborList::build(int n, const double* pos, const double* radius, double 
         for (int dx = -1; dx <= 1; ++dx) {
           const int x = cx + dx;
           if (x < 0 || x >= dims[0]) continue;
+          const int offset = (dz * 3 + dy) * 3 + dx;  // < 0: a cell before i's
+          if (sorted && offset < 0) continue;
           const int c = (z * dims[1] + y) * dims[0] + x;
-          for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+          int k = cell_start_[c];
+          if (sorted && offset == 0) k = i + 1;  // i's own cell: the tablets after i
+          for (; k < cell_start_[c + 1]; ++k) {
             const int j = cell_items_[k];
-            if (j <= i) continue;
-            const double cut = radius[i] + radius[j] + skin;
+            if (!sorted && j <= i) continue;
+            const double cut = ri + radius[j] + skin;
             const double ddx = pos[3 * j] - xi, ddy = pos[3 * j + 1] - yi,
                          ddz = pos[3 * j + 2] - zi;
             if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) partner_.push_back(j);
