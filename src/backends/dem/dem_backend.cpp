@@ -68,10 +68,11 @@ class DemBackend final : public Backend {
     torque_.assign(3 * n, 0.0);
     n_walls_ = model.wall_count();
     wall_history_.assign(static_cast<std::size_t>(3) * n * n_walls_, 0.0);
-    skin_ = 0.3 * model.r_max;
+    skin_ = 0.5 * model.r_max;
     neighbors_ = dem::NeighborList();
     max_overlap_ = 0;
-    rebuild();
+    barrier_.reset(1);
+    rebuild(0, 1);
     // The first step's half kick needs the forces of the initial state (pair phase, then walls).
     for (int k = 0; k < neighbors_.pair_count(); ++k) pair_force(m_, w_, k);
     double worst = 0;
@@ -120,8 +121,7 @@ class DemBackend final : public Backend {
         if (moved) {
           barrier_.wait();  // everyone has read the flags
           mine.rebuild = false;
-          if (tid == 0) rebuild();
-          barrier_.wait();
+          rebuild(tid, threads);
         }
         const auto [pair_first, pair_last] = chunk(neighbors_.pair_count(), tid, threads);
         for (int k = pair_first; k < pair_last; ++k) pair_force(model, s, k);
@@ -186,32 +186,49 @@ class DemBackend final : public Backend {
     w_.resize(model.n);
     w_.quat.swap(quat);
     update_wall_coefficients();
-    on_rebuild(m_);
+    grow_pair_buffers();
+    set_pair_coefficients(m_, 0, neighbors_.pair_count());
   }
 
  private:
   // A neighbour-list build, preceded by spatial sorting: the tablets are renumbered in cell order
   // (everything per tablet moves with them: state, model properties, forces, wall springs), and
-  // the list is built in the new numbering, carrying the pair springs over.
-  void rebuild() {
+  // the list is built in the new numbering, carrying the pair springs over. Called by every
+  // thread of the step's team (tid of threads), or by one with threads = 1.
+  void rebuild(int tid, int threads) {
     const int n = m_.n;
-    neighbors_.cell_order(n, w_.pos.data(), m_.r_max, skin_, new_order_);
-    permute(w_.pos, 3);
-    permute(w_.vel, 3);
-    permute(w_.omega, 3);
-    permute(w_.quat, 4);
-    permute(w_.id, 1);
-    permute(m_.radius, 1);
-    permute(m_.mass, 1);
-    permute(m_.inv_mass, 1);
-    permute(m_.inv_inertia, 1);
-    permute(force_, 3);
-    permute(torque_, 3);
-    permute(wall_history_, 3 * n_walls_);
-    permute(order_, 1);
-    update_wall_coefficients();
-    neighbors_.build(n, w_.pos.data(), m_.radius.data(), m_.r_max, skin_, new_order_.data());
-    on_rebuild(m_);
+    if (tid == 0) {
+      neighbors_.cell_order(n, w_.pos.data(), m_.r_max, skin_, new_order_);
+      permute(w_.pos, 3);
+      permute(w_.vel, 3);
+      permute(w_.omega, 3);
+      permute(w_.quat, 4);
+      permute(w_.id, 1);
+      permute(m_.radius, 1);
+      permute(m_.mass, 1);
+      permute(m_.inv_mass, 1);
+      permute(m_.inv_inertia, 1);
+      permute(force_, 3);
+      permute(torque_, 3);
+      permute(wall_history_, 3 * n_walls_);
+      permute(order_, 1);
+      update_wall_coefficients();
+      neighbors_.build_begin(n, w_.pos.data(), m_.r_max, skin_, threads);
+    }
+    barrier_.wait();
+    neighbors_.build_search(tid, threads, n, w_.pos.data(), m_.radius.data());
+    barrier_.wait();
+    if (tid == 0) {
+      neighbors_.build_assemble(n);
+      grow_pair_buffers();
+    }
+    barrier_.wait();
+    neighbors_.build_fill(tid, threads, n, new_order_.data());
+    barrier_.wait();
+    if (tid == 0) neighbors_.build_finish(n, w_.pos.data());
+    const auto [first, last] = chunk(neighbors_.pair_count(), tid, threads);
+    set_pair_coefficients(m_, first, last);
+    barrier_.wait();
   }
 
   // v (n x width) reordered so that its k-th row is old row new_order_[k].
@@ -272,8 +289,8 @@ class DemBackend final : public Backend {
   }
 
   // After a neighbour-list build: grow the pair buffers (with headroom, so steady runs stop
-  // allocating) and fill in each pair's contact coefficients.
-  void on_rebuild(const Model& model) {
+  // allocating), and fill in the contact coefficients of pairs [first, last).
+  void grow_pair_buffers() {
     const std::size_t pairs = static_cast<std::size_t>(neighbors_.pair_count());
     if (pair_overlap_.size() < pairs) {
       const std::size_t cap = pairs + pairs / 4;
@@ -282,9 +299,11 @@ class DemBackend final : public Backend {
       pair_overlap_.resize(cap);
       pair_coeff_.resize(cap);
     }
-    for (std::size_t k = 0; k < pairs; ++k) {
-      const int i = neighbors_.first_of(static_cast<int>(k));
-      const int j = neighbors_.partner(static_cast<int>(k));
+  }
+  void set_pair_coefficients(const Model& model, int first, int last) {
+    for (int k = first; k < last; ++k) {
+      const int i = neighbors_.first_of(k);
+      const int j = neighbors_.partner(k);
       const double ri = model.radius[i], rj = model.radius[j];
       const double mi = model.mass[i], mj = model.mass[j];
       pair_coeff_[k] = contact_coefficients(model.tablet_tablet, model.tangential_damping,
@@ -304,12 +323,10 @@ class DemBackend final : public Backend {
     for (int d = 0; d < 3; ++d) w[d] += half * torque_[3 * i + d] * ii;
   }
 
-  // Thread t's contiguous share [first, last) of n items (ascending in t: thread order is item
-  // order, which makes "the first failure" the same at every thread count).
+  // Thread t's contiguous share of n items; ascending in t, so thread order is item order, which
+  // makes "the first failure" the same at every thread count.
   static std::pair<int, int> chunk(int n, int t, int threads) {
-    const long long b = static_cast<long long>(n) * t / threads;
-    const long long e = static_cast<long long>(n) * (t + 1) / threads;
-    return {static_cast<int>(b), static_cast<int>(e)};
+    return dem::NeighborList::chunk(n, t, threads);
   }
 
   // First half kick and drift of tablet i; notes when it has moved far enough to need a rebuild.

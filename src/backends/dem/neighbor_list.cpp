@@ -66,30 +66,47 @@ void NeighborList::cell_order(int n, const double* pos, double r_max, double ski
 
 void NeighborList::build(int n, const double* pos, const double* radius, double r_max,
                          double skin, const int* old_index) {
+  build_begin(n, pos, r_max, skin, 1);
+  build_search(0, 1, n, pos, radius);
+  build_assemble(n);
+  build_fill(0, 1, n, old_index);
+  build_finish(n, pos);
+}
+
+void NeighborList::build_begin(int n, const double* pos, double r_max, double skin,
+                               int threads) {
   skin_ = skin;
   ++builds_;
   // Keep the old list for the history carry-over.
   old_start_.swap(start_);
   old_partner_.swap(partner_);
   old_history_.swap(history_);
-  const bool have_old = static_cast<int>(old_start_.size()) == n + 1;
-
+  have_old_ = static_cast<int>(old_start_.size()) == n + 1;
   bin(n, pos, r_max, skin);
+  // When the tablets are numbered in cell order (the DEM backend renumbers them with
+  // cell_order() just before), i < j exactly when j's cell comes after i's or j follows i in
+  // the same cell, so each pair is found once by scanning i's own cell past i and the 13
+  // neighbour cells that come after it. Otherwise all 27 cells, keeping j > i.
+  sorted_ = true;
+  for (int k = 0; k < n && sorted_; ++k) sorted_ = cell_items_[k] == k;
+  start_.resize(n + 1);
+  start_[0] = 0;
+  thread_partners_.resize(threads);
+}
+
+void NeighborList::build_search(int t, int threads, int n, const double* pos,
+                                const double* radius) {
+  // Pairs within r_i + r_j + skin of thread t's tablets, in cell-scan order; start_[i + 1]
+  // holds i's count until build_assemble.
   const int* dims = grid_dims_;
   auto cell_coord = [&](int i, int d) {
     return std::min(dims[d] - 1, static_cast<int>((pos[3 * i + d] - grid_lo_[d]) / grid_cell_));
   };
-
-  // Pairs within r_i + r_j + skin. When the tablets are numbered in cell order (the DEM backend
-  // renumbers them with cell_order() just before), i < j exactly when j's cell comes after i's or
-  // j follows i in the same cell, so each pair is found once by scanning i's own cell past i and
-  // the 13 neighbour cells that come after it. Otherwise all 27 cells, keeping j > i.
-  bool sorted = true;
-  for (int k = 0; k < n && sorted; ++k) sorted = cell_items_[k] == k;
-  start_.resize(n + 1);
-  partner_.clear();
-  start_[0] = 0;
-  for (int i = 0; i < n; ++i) {
+  std::vector<int>& out = thread_partners_[t];
+  out.clear();
+  const auto [first, last] = chunk(n, t, threads);
+  for (int i = first; i < last; ++i) {
+    const std::size_t before = out.size();
     const double xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
     const double ri = radius[i];
     const int cx = cell_coord(i, 0), cy = cell_coord(i, 1), cz = cell_coord(i, 2);
@@ -103,54 +120,68 @@ void NeighborList::build(int n, const double* pos, const double* radius, double 
           const int x = cx + dx;
           if (x < 0 || x >= dims[0]) continue;
           const int offset = (dz * 3 + dy) * 3 + dx;  // < 0: a cell before i's
-          if (sorted && offset < 0) continue;
+          if (sorted_ && offset < 0) continue;
           const int c = (z * dims[1] + y) * dims[0] + x;
           int k = cell_start_[c];
-          if (sorted && offset == 0) k = i + 1;  // i's own cell: the tablets after i
+          if (sorted_ && offset == 0) k = i + 1;  // i's own cell: the tablets after i
           for (; k < cell_start_[c + 1]; ++k) {
             const int j = cell_items_[k];
-            if (!sorted && j <= i) continue;
-            const double cut = ri + radius[j] + skin;
+            if (!sorted_ && j <= i) continue;
+            const double cut = ri + radius[j] + skin_;
             const double ddx = pos[3 * j] - xi, ddy = pos[3 * j + 1] - yi,
                          ddz = pos[3 * j + 2] - zi;
-            if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) partner_.push_back(j);
+            if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) out.push_back(j);
           }
         }
       }
     }
-    start_[i + 1] = static_cast<int>(partner_.size());
+    start_[i + 1] = static_cast<int>(out.size() - before);
   }
+}
 
+void NeighborList::build_assemble(int n) {
+  for (int i = 0; i < n; ++i) start_[i + 1] += start_[i];
+  partner_.resize(start_[n]);
+  history_.resize(3 * static_cast<std::size_t>(start_[n]));
+  first_.resize(start_[n]);
+}
+
+void NeighborList::build_fill(int t, int threads, int n, const int* old_index) {
+  const auto [first, last] = chunk(n, t, threads);
+  if (first == last) return;
+  const std::vector<int>& mine = thread_partners_[t];
+  std::copy(mine.begin(), mine.end(), partner_.begin() + start_[first]);
+  for (int i = first; i < last; ++i)
+    for (int b = start_[i]; b < start_[i + 1]; ++b) first_[b] = i;
   // Carry history over: find each new pair (i, j) in the old list, in the row of whichever of
   // the two owned it then (rows are short: a tablet has a handful of neighbours).
-  history_.assign(3 * partner_.size(), 0.0);
-  if (have_old) {
-    for (int i = 0; i < n; ++i) {
-      const int oi = old_index ? old_index[i] : i;
-      for (int b = start_[i]; b < start_[i + 1]; ++b) {
-        const int oj = old_index ? old_index[partner_[b]] : partner_[b];
-        const int owner = std::min(oi, oj), other = std::max(oi, oj);
-        const double sign = owner == oi ? 1.0 : -1.0;  // the spring acts on the owner
-        for (int a = old_start_[owner]; a < old_start_[owner + 1]; ++a) {
-          if (old_partner_[a] != other) continue;
-          for (int d = 0; d < 3; ++d) history_[3 * b + d] = sign * old_history_[3 * a + d];
-          break;
-        }
+  std::fill(history_.begin() + 3 * static_cast<std::size_t>(start_[first]),
+            history_.begin() + 3 * static_cast<std::size_t>(start_[last]), 0.0);
+  if (!have_old_) return;
+  for (int i = first; i < last; ++i) {
+    const int oi = old_index ? old_index[i] : i;
+    for (int b = start_[i]; b < start_[i + 1]; ++b) {
+      const int oj = old_index ? old_index[partner_[b]] : partner_[b];
+      const int owner = std::min(oi, oj), other = std::max(oi, oj);
+      const double sign = owner == oi ? 1.0 : -1.0;  // the spring acts on the owner
+      for (int a = old_start_[owner]; a < old_start_[owner + 1]; ++a) {
+        if (old_partner_[a] != other) continue;
+        for (int d = 0; d < 3; ++d) history_[3 * b + d] = sign * old_history_[3 * a + d];
+        break;
       }
     }
   }
-  // Owner of each pair, and the transposed list (counting sort by partner; i stays ascending).
+}
+
+void NeighborList::build_finish(int n, const double* pos) {
+  // The transposed list (counting sort by partner; owners stay ascending).
   const int pairs = static_cast<int>(partner_.size());
-  first_.resize(pairs);
-  for (int i = 0; i < n; ++i)
-    for (int k = start_[i]; k < start_[i + 1]; ++k) first_[k] = i;
   rev_start_.assign(n + 1, 0);
   for (int k = 0; k < pairs; ++k) ++rev_start_[partner_[k] + 1];
   for (int j = 0; j < n; ++j) rev_start_[j + 1] += rev_start_[j];
   rev_pair_.resize(pairs);
   cell_cursor_.assign(rev_start_.begin(), rev_start_.end() - 1);
   for (int k = 0; k < pairs; ++k) rev_pair_[cell_cursor_[partner_[k]]++] = k;
-
   pos_at_build_.assign(pos, pos + 3 * n);
 }
 

@@ -13,6 +13,7 @@
 // separated (history zero anyway).
 #pragma once
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/blob.h"
@@ -27,6 +28,23 @@ class NeighborList {
   // old_index[i] = the index tablet i had when the old list was built (nullptr: unchanged).
   void build(int n, const double* pos, const double* radius, double r_max, double skin,
              const int* old_index = nullptr);
+
+  // The same build in phases, for `threads` threads that separate the phases by barriers:
+  // begin (one thread) | search (all) | assemble (one) | fill (all) | finish (one). Thread t
+  // handles the contiguous tablet share chunk(n, t, threads), so the list is the same at every
+  // thread count.
+  void build_begin(int n, const double* pos, double r_max, double skin, int threads);
+  void build_search(int t, int threads, int n, const double* pos, const double* radius);
+  void build_assemble(int n);
+  void build_fill(int t, int threads, int n, const int* old_index);
+  void build_finish(int n, const double* pos);
+
+  // Thread t's contiguous share [first, last) of n items, ascending in t.
+  static std::pair<int, int> chunk(int n, int t, int threads) {
+    const long long b = static_cast<long long>(n) * t / threads;
+    const long long e = static_cast<long long>(n) * (t + 1) / threads;
+    return {static_cast<int>(b), static_cast<int>(e)};
+  }
   // True when some tablet has moved more than skin/2 since the last build.
   bool needs_rebuild(int n, const double* pos) const;
   // True when tablet i (now at x) has moved more than skin/2 since the last build.
@@ -76,6 +94,8 @@ class NeighborList {
   std::vector<int> old_start_, old_partner_;
   std::vector<double> old_history_;
   std::vector<int> cell_of_, cell_start_, cell_cursor_, cell_items_;
+  std::vector<std::vector<int>> thread_partners_;  // per thread during a build
+  bool have_old_ = false, sorted_ = false;
 };
 
 }  // namespace drumsim::dem
