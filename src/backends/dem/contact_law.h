@@ -28,6 +28,7 @@ struct ContactCoefficients {
   double kt0 = 0;     // 8 G* sqrt(R*)
   double eta_t0 = 0;  // Hertz-Mindlin: 2 sqrt(5/6) beta sqrt(m* kt0); Tsuji: eta_n0
   double mu = 0;
+  double inv_r_min = 0;  // 1 / min(R_i, R_j) (1 / R_i for a wall): overlap ratio for the guard
 };
 
 inline ContactCoefficients contact_coefficients(const PairLaw& law, TangentialDamping damping,

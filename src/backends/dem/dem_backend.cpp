@@ -47,6 +47,13 @@ struct Failure {
 
 // What one thread saw during a step: its first failure, its largest overlap ratio, and whether one
 // of its tablets moved more than skin/2 since the last neighbour-list build.
+// What the pair phase leaves for the gather, one cache line per pair.
+struct alignas(64) PairOut {
+  double force[3];   // on the pair's owner
+  double couple[3];  // n x F_t
+  double overlap;    // overlap / min radius
+};
+
 struct alignas(64) ThreadFlags {
   Failure failure;
   double max_overlap = 0;
@@ -251,8 +258,11 @@ class DemBackend final : public Backend {
   void update_wall_coefficients() {
     wall_coeff_.resize(m_.n);
     for (int i = 0; i < m_.n; ++i)
+    {
       wall_coeff_[i] = contact_coefficients(m_.tablet_wall, m_.tangential_damping, m_.radius[i],
                                             m_.mass[i]);
+      wall_coeff_[i].inv_r_min = 1.0 / m_.radius[i];
+    }
   }
 
   // The caller's state into the backend's order, and back. Orientations are the backend's own
@@ -292,11 +302,9 @@ class DemBackend final : public Backend {
   // allocating), and fill in the contact coefficients of pairs [first, last).
   void grow_pair_buffers() {
     const std::size_t pairs = static_cast<std::size_t>(neighbors_.pair_count());
-    if (pair_overlap_.size() < pairs) {
+    if (pair_out_.size() < pairs) {
       const std::size_t cap = pairs + pairs / 4;
-      pair_force_.resize(3 * cap);
-      pair_couple_.resize(3 * cap);
-      pair_overlap_.resize(cap);
+      pair_out_.resize(cap);
       pair_coeff_.resize(cap);
     }
   }
@@ -308,6 +316,7 @@ class DemBackend final : public Backend {
       const double mi = model.mass[i], mj = model.mass[j];
       pair_coeff_[k] = contact_coefficients(model.tablet_tablet, model.tangential_damping,
                                             ri * rj / (ri + rj), mi * mj / (mi + mj));
+      pair_coeff_[k].inv_r_min = 1.0 / std::min(ri, rj);
     }
   }
 
@@ -381,15 +390,16 @@ class DemBackend final : public Backend {
   void pair_force(const Model& model, const State& s, int k) {
     const int i = neighbors_.first_of(k), j = neighbors_.partner(k);
     double* hist = neighbors_.history(k);
-    double* f = &pair_force_[3 * k];
-    double* c = &pair_couple_[3 * k];
+    PairOut& out = pair_out_[k];
+    double* f = out.force;
+    double* c = out.couple;
     const double ri = model.radius[i], rj = model.radius[j];
     const Vec3 d = s.position(j) - s.position(i);
     const double dist2 = dot(d, d), cut = ri + rj;
     if (dist2 >= cut * cut) {
       hist[0] = hist[1] = hist[2] = 0;
       f[0] = f[1] = f[2] = c[0] = c[1] = c[2] = 0;
-      pair_overlap_[k] = 0;
+      out.overlap = 0;
       return;
     }
     const double dist = std::sqrt(dist2);
@@ -401,7 +411,7 @@ class DemBackend final : public Backend {
         hertz_mindlin(pair_coeff_[k], model.slip_direction, delta, n, vr, model.dt, hist);
     cf.force.store(f);
     cross(n, cf.tangent).store(c);
-    pair_overlap_[k] = delta / std::min(ri, rj);
+    out.overlap = delta * pair_coeff_[k].inv_r_min;
   }
 
   // One tablet against one wall: n points from the tablet into the wall, vw = wall velocity at
@@ -419,7 +429,7 @@ class DemBackend final : public Backend {
         hertz_mindlin(wall_coeff_[i], model.slip_direction, delta, n, vr, model.dt, hist);
     f += c.force;
     t += cross(n, c.tangent) * ri;
-    worst = std::max(worst, delta / ri);
+    worst = std::max(worst, delta * wall_coeff_[i].inv_r_min);
   }
 
   // Force and torque on tablet i from its pairs (in a fixed order: first the pairs it owns, then
@@ -430,16 +440,18 @@ class DemBackend final : public Backend {
     const double ri = model.radius[i];
     Vec3 f, t;
     for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k) {
-      f += Vec3::load(&pair_force_[3 * k]);
-      t += Vec3::load(&pair_couple_[3 * k]) * ri;
-      if (pair_overlap_[k] > worst) { worst = pair_overlap_[k]; worst_j = neighbors_.partner(k); }
+      const PairOut& out = pair_out_[k];
+      f += Vec3::load(out.force);
+      t += Vec3::load(out.couple) * ri;
+      if (out.overlap > worst) { worst = out.overlap; worst_j = neighbors_.partner(k); }
     }
     // As the partner: -F, and the couple R_j n x F_t with the same sign as the owner's.
     for (int r = neighbors_.reverse_begin(i); r < neighbors_.reverse_end(i); ++r) {
       const int k = neighbors_.reverse_pair(r);
-      f -= Vec3::load(&pair_force_[3 * k]);
-      t += Vec3::load(&pair_couple_[3 * k]) * ri;
-      if (pair_overlap_[k] > worst) { worst = pair_overlap_[k]; worst_j = neighbors_.first_of(k); }
+      const PairOut& out = pair_out_[k];
+      f -= Vec3::load(out.force);
+      t += Vec3::load(out.couple) * ri;
+      if (out.overlap > worst) { worst = out.overlap; worst_j = neighbors_.first_of(k); }
     }
     double wall_worst = 0;
     const Vec3 x = s.position(i);
@@ -511,9 +523,7 @@ class DemBackend final : public Backend {
   std::vector<double> force_, torque_;    // per tablet (n x 3)
   std::vector<ThreadFlags> flags_;        // one per thread (own cache line)
   dem::SpinBarrier barrier_;
-  std::vector<double> pair_force_;        // force on the pair's owner (pairs x 3)
-  std::vector<double> pair_couple_;       // n x F_t of the pair (pairs x 3)
-  std::vector<double> pair_overlap_;      // overlap / min radius (pairs)
+  std::vector<PairOut> pair_out_;         // (pairs)
   std::vector<ContactCoefficients> pair_coeff_;  // (pairs)
   std::vector<ContactCoefficients> wall_coeff_;  // tablet-wall, per tablet (n)
   std::vector<double> wall_history_;      // tangential spring per tablet and wall (n x walls x 3)
