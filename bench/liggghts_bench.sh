@@ -80,14 +80,28 @@ for w in $wall_list; do
         printf "%-10s %5d %7d %6d %8.3f %8.3f %14.3f %14.3f %6.1f %6.1f %6.1f %6.1f %6.1f\n",
                w, np, steps, atoms, loop, wall, atoms * steps / loop * 1e-6,
                atoms * steps / wall * 1e-6, pair, neigh, comm, outp, other
-      }' "$deck/$log"
+      }' "$deck/$log" | tee -a "$work/liggghts.txt"
   done
 done
 
 # The DEM kernel on the same scene in the same run, for the ratio (bench/bench_dem.cpp; its own
-# settled packing, same auto dt). DEM_BENCH=0 skips it.
+# settled packing, same auto dt; REPEAT interleaved runs per thread count, the fastest counts).
+# DEM_BENCH=0 skips it.
 dem_bench=${DEM_BENCH_BIN:-$here/build/bench/drumsim_bench}
 if [ "${DEM_BENCH:-1}" = 1 ] && [ -x "$dem_bench" ]; then
-  echo "# DEM kernel, same scene and dt ($(basename "$dem_bench") --seconds $duration):"
-  "$dem_bench" "$scene" --seconds "$duration" --threads "$(echo $procs_list | tr ' ' ',')"
+  threads=$(for ((r = 1; r <= repeat; r++)); do echo $procs_list; done | tr ' \n' ',,' | sed 's/,*$//')
+  echo "# DEM kernel, same scene and dt ($(basename "$dem_bench") --seconds $duration --threads $threads):"
+  "$dem_bench" "$scene" --seconds "$duration" --threads "$threads" | tee "$work/dem.txt"
+  echo "# Ratios (fastest runs; LIGGGHTS by loop time): DEM at T threads / LIGGGHTS at P processes"
+  printf "%-10s %8s %10s %10s %8s\n" walls "T vs P" "DEM M/s" "LIG M/s" ratio
+  awk 'FNR == NR { if ($1 != "#" && $1 != "walls") lig[$1 " " $2] = $7; next }
+       /^dem threads=/ { split($2, a, "="); t = a[2]; if ($6 > dem[t]) dem[t] = $6 }
+       END {
+         for (k in lig) {
+           split(k, w, " "); p = w[2]
+           for (t in dem) if (t == p || p == 1)
+             printf "%-10s %4d vs %d %10.3f %10.3f %7.2fx\n", w[1], t, p, dem[t], lig[k], dem[t] / lig[k]
+         }
+         if (dem[1] > 0 && dem[2] > 0) printf "DEM 2 threads / 1 thread: %.2fx\n", dem[2] / dem[1]
+       }' "$work/liggghts.txt" "$work/dem.txt" | sort
 fi
