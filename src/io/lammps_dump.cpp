@@ -29,9 +29,7 @@ std::vector<std::string_view> split_ws(std::string_view s) {
 // Line reader that knows where it is.
 class DumpReader {
  public:
-  explicit DumpReader(const std::string& path) : path_(path), in_(path) {
-    if (!in_) throw InputError(path + ": cannot open LAMMPS dump (missing or unreadable)");
-  }
+  DumpReader(std::istream& in, const std::string& path) : path_(path), in_(in) {}
   // Next line; false at end of file.
   bool next(std::string& line) {
     if (!std::getline(in_, line)) return false;
@@ -65,7 +63,7 @@ class DumpReader {
 
  private:
   std::string path_;
-  std::ifstream in_;
+  std::istream& in_;
   long line_no_ = 0;
 };
 
@@ -143,7 +141,14 @@ bool looks_like_lammps_dump(const std::string& path) {
 }
 
 void read_lammps_dump(const std::string& path, const std::function<void(const Frame&)>& on_frame) {
-  DumpReader r(path);
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open LAMMPS dump (missing or unreadable)");
+  read_lammps_dump(in, path, on_frame);
+}
+
+void read_lammps_dump(std::istream& in, const std::string& path,
+                      const std::function<void(const Frame&)>& on_frame) {
+  DumpReader r(in, path);
   std::string line;
   bool have_line = r.next(line);
   int frames = 0;

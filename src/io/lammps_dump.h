@@ -12,6 +12,7 @@
 // Malformed input throws InputError naming file:line.
 #pragma once
 #include <functional>
+#include <istream>
 #include <string>
 
 #include "core/frame.h"
@@ -19,6 +20,9 @@
 namespace drumsim {
 
 void read_lammps_dump(const std::string& path, const std::function<void(const Frame&)>& on_frame);
+// The same from a stream; `name` stands for the file in error messages.
+void read_lammps_dump(std::istream& in, const std::string& name,
+                      const std::function<void(const Frame&)>& on_frame);
 
 // True when the file's first non-blank line starts with "ITEM:" (a dump, not a CSV).
 bool looks_like_lammps_dump(const std::string& path);
