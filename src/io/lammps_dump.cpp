@@ -13,6 +13,11 @@
 namespace drumsim {
 namespace {
 
+// Frame and FrameView count atoms in an int.
+constexpr long long kMaxAtoms = 2147483647;
+// Rows reserved before they are read.
+constexpr long long kReserveAtoms = 65536;
+
 std::vector<std::string_view> split_ws(std::string_view s) {
   std::vector<std::string_view> out;
   std::size_t i = 0;
@@ -178,6 +183,9 @@ void read_lammps_dump(std::istream& in, const std::string& path,
         if (v.size() != 1) r.fail("expected one atom count");
         n = r.integer(v[0], "NUMBER OF ATOMS");
         if (n < 0) r.fail("NUMBER OF ATOMS must be >= 0");
+        if (n > kMaxAtoms)
+          r.fail("NUMBER OF ATOMS " + std::to_string(n) + " is more than the reader supports (" +
+                 std::to_string(kMaxAtoms) + ")");
       } else if (line.rfind("ITEM: BOX BOUNDS", 0) == 0) {
         triclinic = line.find("xy") != std::string::npos;
         for (int d = 0; d < 3; ++d) {
@@ -198,8 +206,10 @@ void read_lammps_dump(std::istream& in, const std::string& path,
     if (c.scaled && (!have_box || triclinic))
       r.fail("scaled coordinates need an orthogonal ITEM: BOX BOUNDS before ITEM: ATOMS");
 
-    // n rows of c.count values.
-    f.id.reserve(n), f.pos.reserve(3 * n), f.radius.reserve(n);
+    // n rows of c.count values. The count is not trusted for memory: reserve at most
+    // kReserveAtoms up front, so a huge count in a short file costs nothing.
+    const auto reserve = static_cast<std::size_t>(std::min(n, kReserveAtoms));
+    f.id.reserve(reserve), f.pos.reserve(3 * reserve), f.radius.reserve(reserve);
     for (long long k = 0; k < n; ++k) {
       const std::string row = r.must_next("an atom row (" + std::to_string(n) + " expected)");
       const auto v = split_ws(row);
