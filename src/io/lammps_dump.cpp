@@ -194,6 +194,7 @@ void read_lammps_dump(std::istream& in, const std::string& path,
           if (v.size() < 2) r.fail("expected 'lo hi' box bounds");
           lo[d] = r.number(v[0], "box bound");
           len[d] = r.number(v[1], "box bound") - lo[d];
+          if (!std::isfinite(len[d])) r.fail("box bounds: hi - lo is not finite");
         }
         have_box = true;
       } else if (line.rfind("ITEM: ATOMS", 0) == 0) {
@@ -220,8 +221,11 @@ void read_lammps_dump(std::istream& in, const std::string& path,
       if (id < -2147483647 || id > 2147483647) r.fail("column 'id': out of range");
       f.id.push_back(static_cast<int>(id));
       for (int d = 0; d < 3; ++d) {
-        const double x = r.number(v[c.pos[d]], "column " + std::string(names[c.pos[d]]));
-        f.pos.push_back(c.scaled ? lo[d] + x * len[d] : x);
+        const std::string col = "column '" + std::string(names[c.pos[d]]) + "'";
+        const double x = r.number(v[c.pos[d]], col);
+        const double p = c.scaled ? lo[d] + x * len[d] : x;
+        if (!std::isfinite(p)) r.fail(col + ": scaled by the box, the position is not finite");
+        f.pos.push_back(p);
       }
       if (c.vel[0] >= 0)
         for (int d = 0; d < 3; ++d) f.vel.push_back(r.number(v[c.vel[d]], "velocity column"));

@@ -55,5 +55,21 @@ TEST(LammpsDumpStream, HugeAtomCountInAShortFileAllocatesNothing) {
       << msg;
 }
 
+// fuzz_dump finding 2: a scaled coordinate of 1e308 in a box 4 long gave an infinite position
+// in a frame the reader accepted. An overflowing box (hi - lo) is refused the same way.
+TEST(LammpsDumpStream, ScaledCoordinateThatOverflowsIsRefused) {
+  const std::string box = "ITEM: BOX BOUNDS pp pp pp\n-1 1\n0 4\n2 3\n";
+  const std::string msg = error_of(std::string(kHead) + "1\n" + box +
+                                   "ITEM: ATOMS id xs ys zs radius\n3 0.5 1e308 1 0.1\n");
+  EXPECT_NE(msg.find("fuzz.dump:10:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("column 'ys': scaled by the box, the position is not finite"),
+            std::string::npos)
+      << msg;
+  const std::string wide = error_of(std::string(kHead) +
+                                    "1\nITEM: BOX BOUNDS pp pp pp\n-1 1\n-1e308 1e308\n2 3\n");
+  EXPECT_NE(wide.find("fuzz.dump:7: box bounds: hi - lo is not finite"), std::string::npos)
+      << wide;
+}
+
 }  // namespace
 }  // namespace drumsim
