@@ -111,7 +111,9 @@ TEST(HertzImpact, NoAttractionWhileSeparating) {
     sim.step();
     const double v_rel = sim.v(1).x - sim.v(0).x;  // > 0 separating
     if (v_rel > 0) separating = true;
-    if (separating) EXPECT_GE(v_rel, v_rel_prev - 1e-15) << "pulled back at step " << k;
+    if (separating) {
+      EXPECT_GE(v_rel, v_rel_prev - 1e-15) << "pulled back at step " << k;
+    }
     v_rel_prev = v_rel;
   }
 }
