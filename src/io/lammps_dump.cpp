@@ -13,6 +13,11 @@
 namespace drumsim {
 namespace {
 
+// Frame and FrameView count atoms in an int.
+constexpr long long kMaxAtoms = 2147483647;
+// Rows reserved before they are read.
+constexpr long long kReserveAtoms = 65536;
+
 std::vector<std::string_view> split_ws(std::string_view s) {
   std::vector<std::string_view> out;
   std::size_t i = 0;
@@ -29,9 +34,7 @@ std::vector<std::string_view> split_ws(std::string_view s) {
 // Line reader that knows where it is.
 class DumpReader {
  public:
-  explicit DumpReader(const std::string& path) : path_(path), in_(path) {
-    if (!in_) throw InputError(path + ": cannot open LAMMPS dump (missing or unreadable)");
-  }
+  DumpReader(std::istream& in, const std::string& path) : path_(path), in_(in) {}
   // Next line; false at end of file.
   bool next(std::string& line) {
     if (!std::getline(in_, line)) return false;
@@ -65,7 +68,7 @@ class DumpReader {
 
  private:
   std::string path_;
-  std::ifstream in_;
+  std::istream& in_;
   long line_no_ = 0;
 };
 
@@ -143,7 +146,14 @@ bool looks_like_lammps_dump(const std::string& path) {
 }
 
 void read_lammps_dump(const std::string& path, const std::function<void(const Frame&)>& on_frame) {
-  DumpReader r(path);
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open LAMMPS dump (missing or unreadable)");
+  read_lammps_dump(in, path, on_frame);
+}
+
+void read_lammps_dump(std::istream& in, const std::string& path,
+                      const std::function<void(const Frame&)>& on_frame) {
+  DumpReader r(in, path);
   std::string line;
   bool have_line = r.next(line);
   int frames = 0;
@@ -173,6 +183,9 @@ void read_lammps_dump(const std::string& path, const std::function<void(const Fr
         if (v.size() != 1) r.fail("expected one atom count");
         n = r.integer(v[0], "NUMBER OF ATOMS");
         if (n < 0) r.fail("NUMBER OF ATOMS must be >= 0");
+        if (n > kMaxAtoms)
+          r.fail("NUMBER OF ATOMS " + std::to_string(n) + " is more than the reader supports (" +
+                 std::to_string(kMaxAtoms) + ")");
       } else if (line.rfind("ITEM: BOX BOUNDS", 0) == 0) {
         triclinic = line.find("xy") != std::string::npos;
         for (int d = 0; d < 3; ++d) {
@@ -181,6 +194,7 @@ void read_lammps_dump(const std::string& path, const std::function<void(const Fr
           if (v.size() < 2) r.fail("expected 'lo hi' box bounds");
           lo[d] = r.number(v[0], "box bound");
           len[d] = r.number(v[1], "box bound") - lo[d];
+          if (!std::isfinite(len[d])) r.fail("box bounds: hi - lo is not finite");
         }
         have_box = true;
       } else if (line.rfind("ITEM: ATOMS", 0) == 0) {
@@ -193,8 +207,10 @@ void read_lammps_dump(const std::string& path, const std::function<void(const Fr
     if (c.scaled && (!have_box || triclinic))
       r.fail("scaled coordinates need an orthogonal ITEM: BOX BOUNDS before ITEM: ATOMS");
 
-    // n rows of c.count values.
-    f.id.reserve(n), f.pos.reserve(3 * n), f.radius.reserve(n);
+    // n rows of c.count values. The count is not trusted for memory: reserve at most
+    // kReserveAtoms up front, so a huge count in a short file costs nothing.
+    const auto reserve = static_cast<std::size_t>(std::min(n, kReserveAtoms));
+    f.id.reserve(reserve), f.pos.reserve(3 * reserve), f.radius.reserve(reserve);
     for (long long k = 0; k < n; ++k) {
       const std::string row = r.must_next("an atom row (" + std::to_string(n) + " expected)");
       const auto v = split_ws(row);
@@ -205,8 +221,11 @@ void read_lammps_dump(const std::string& path, const std::function<void(const Fr
       if (id < -2147483647 || id > 2147483647) r.fail("column 'id': out of range");
       f.id.push_back(static_cast<int>(id));
       for (int d = 0; d < 3; ++d) {
-        const double x = r.number(v[c.pos[d]], "column " + std::string(names[c.pos[d]]));
-        f.pos.push_back(c.scaled ? lo[d] + x * len[d] : x);
+        const std::string col = "column '" + std::string(names[c.pos[d]]) + "'";
+        const double x = r.number(v[c.pos[d]], col);
+        const double p = c.scaled ? lo[d] + x * len[d] : x;
+        if (!std::isfinite(p)) r.fail(col + ": scaled by the box, the position is not finite");
+        f.pos.push_back(p);
       }
       if (c.vel[0] >= 0)
         for (int d = 0; d < 3; ++d) f.vel.push_back(r.number(v[c.vel[d]], "velocity column"));
