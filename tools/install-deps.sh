@@ -2,7 +2,7 @@
 # Installs drumsim's build and test dependencies from Debian 12 packages.
 # Idempotent: skips apt entirely when every package is already installed.
 set -euo pipefail
-pkgs=(build-essential cmake pkg-config libbullet-dev libeigen3-dev libosmesa6-dev
+pkgs=(build-essential cmake pkg-config libbullet-dev libosmesa6-dev
       libpng-dev libgtest-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
       python3-matplotlib
       liggghts)  # the LIGGGHTS backend's engine; pulls in mpi-default-bin (mpirun, Open MPI)
