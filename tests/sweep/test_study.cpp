@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "core/error.h"
@@ -49,7 +50,17 @@ TEST(Study, ThePaperStudyIsTwoSeriesSharingTheBaseCases) {
   ASSERT_EQ(s.series.size(), 2u);
   // 5 x 3 + 5 x 3, the five 4 mm / 30 % cases counted once.
   EXPECT_EQ(s.points.size(), 25u);
-  EXPECT_EQ(s.runs.size(), 25u * s.backends.size() * s.seeds.size());
+  // The loading series runs every backend, the size series the DEM only (its 2 mm cases would
+  // take Bullet and LIGGGHTS hours): 25 DEM runs, 15 of each other backend, per seed.
+  std::map<std::string, std::size_t> per_backend;
+  for (const StudyRun& r : s.runs) ++per_backend[r.backend];
+  EXPECT_EQ(per_backend["dem"], 25u * s.seeds.size());
+  for (const std::string& b : s.backends) {
+    if (b != "dem") {
+      EXPECT_EQ(per_backend[b], 15u * s.seeds.size()) << b;
+    }
+  }
+  EXPECT_EQ(s.runs.size(), (25u + 15u * (s.backends.size() - 1)) * s.seeds.size());
   int shared = 0;
   for (const StudyPoint& p : s.points) {
     EXPECT_GT(p.scene.tablets.count, 0) << p.id;
