@@ -17,7 +17,6 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -78,6 +77,8 @@ class DemBackend final : public Backend {
     skin_ = 0.5 * model.r_max;
     neighbors_ = dem::NeighborList();
     max_overlap_ = 0;
+    wall_coeff_.resize(n);
+    size_scratch();
     barrier_.reset(1);
     rebuild(0, 1);
     // The first step's half kick needs the forces of the initial state (pair phase, then walls).
@@ -130,8 +131,11 @@ class DemBackend final : public Backend {
           mine.rebuild = false;
           rebuild(tid, threads);
         }
-        const auto [pair_first, pair_last] = chunk(neighbors_.pair_count(), tid, threads);
-        for (int k = pair_first; k < pair_last; ++k) pair_force(model, s, k);
+        // The pairs this thread's tablets own: their records are then written and (mostly) read
+        // on the same core.
+        const int pair_last = last > first ? neighbors_.pair_end(last - 1) : 0;
+        for (int k = first < last ? neighbors_.pair_begin(first) : 0; k < pair_last; ++k)
+          pair_force(model, s, k);
         barrier_.wait();
         const bool last_step = it + 1 == n_steps;
         for (int i = first; i < last; ++i) {
@@ -192,7 +196,9 @@ class DemBackend final : public Backend {
     }
     w_.resize(model.n);
     w_.quat.swap(quat);
-    update_wall_coefficients();
+    wall_coeff_.resize(n);
+    update_wall_coefficients(0, model.n);
+    size_scratch();
     grow_pair_buffers();
     set_pair_coefficients(m_, 0, neighbors_.pair_count());
   }
@@ -204,24 +210,32 @@ class DemBackend final : public Backend {
   // thread of the step's team (tid of threads), or by one with threads = 1.
   void rebuild(int tid, int threads) {
     const int n = m_.n;
+    if (tid == 0) neighbors_.cell_order(n, w_.pos.data(), m_.r_max, skin_, new_order_);
+    barrier_.wait();
+    // Each thread moves the rows it will own, so they start out in its core's cache.
+    const auto [first, last] = chunk(n, tid, threads);
+    int a = 0;
+    for (std::vector<double>* v : {&w_.pos, &w_.vel, &w_.omega, &force_, &torque_})
+      permute_rows(*v, 3, scratch_double_[a++], first, last);
+    permute_rows(w_.quat, 4, scratch_double_[a++], first, last);
+    for (std::vector<double>* v : {&m_.radius, &m_.mass, &m_.inv_mass, &m_.inv_inertia})
+      permute_rows(*v, 1, scratch_double_[a++], first, last);
+    permute_rows(wall_history_, 3 * n_walls_, scratch_double_[a++], first, last);
+    permute_rows(w_.id, 1, scratch_int_[0], first, last);
+    permute_rows(order_, 1, scratch_int_[1], first, last);
+    barrier_.wait();
     if (tid == 0) {
-      neighbors_.cell_order(n, w_.pos.data(), m_.r_max, skin_, new_order_);
-      permute(w_.pos, 3);
-      permute(w_.vel, 3);
-      permute(w_.omega, 3);
-      permute(w_.quat, 4);
-      permute(w_.id, 1);
-      permute(m_.radius, 1);
-      permute(m_.mass, 1);
-      permute(m_.inv_mass, 1);
-      permute(m_.inv_inertia, 1);
-      permute(force_, 3);
-      permute(torque_, 3);
-      permute(wall_history_, 3 * n_walls_);
-      permute(order_, 1);
-      update_wall_coefficients();
+      a = 0;
+      for (std::vector<double>* v : {&w_.pos, &w_.vel, &w_.omega, &force_, &torque_, &w_.quat,
+                                     &m_.radius, &m_.mass, &m_.inv_mass, &m_.inv_inertia,
+                                     &wall_history_})
+        v->swap(scratch_double_[a++]);
+      w_.id.swap(scratch_int_[0]);
+      order_.swap(scratch_int_[1]);
       neighbors_.build_begin(n, w_.pos.data(), m_.r_max, skin_, threads);
     }
+    barrier_.wait();
+    update_wall_coefficients(first, last);
     barrier_.wait();
     neighbors_.build_search(tid, threads, n, w_.pos.data(), m_.radius.data());
     barrier_.wait();
@@ -233,32 +247,36 @@ class DemBackend final : public Backend {
     neighbors_.build_fill(tid, threads, n, new_order_.data());
     barrier_.wait();
     if (tid == 0) neighbors_.build_finish(n, w_.pos.data());
-    const auto [first, last] = chunk(neighbors_.pair_count(), tid, threads);
-    set_pair_coefficients(m_, first, last);
+    const auto [pair_first, pair_last] = chunk(neighbors_.pair_count(), tid, threads);
+    set_pair_coefficients(m_, pair_first, pair_last);
     barrier_.wait();
   }
 
   // v (n x width) reordered so that its k-th row is old row new_order_[k].
+  // Rows [first, last) of v (n x width) reordered into out: row k is old row new_order_[k].
+  // out must have v's size (sized once in init).
   template <class T>
-  void permute(std::vector<T>& v, int width) {
-    std::vector<T>& tmp = scratch<T>();
-    tmp.resize(v.size());
-    for (std::size_t k = 0; k < new_order_.size(); ++k) {
+  void permute_rows(const std::vector<T>& v, int width, std::vector<T>& out, int first,
+                    int last) const {
+    for (int k = first; k < last; ++k) {
       const std::size_t from = static_cast<std::size_t>(new_order_[k]) * width;
-      for (int d = 0; d < width; ++d) tmp[k * width + d] = v[from + d];
+      const std::size_t to = static_cast<std::size_t>(k) * width;
+      for (int d = 0; d < width; ++d) out[to + d] = v[from + d];
     }
-    v.swap(tmp);
   }
-  template <class T>
-  std::vector<T>& scratch() {
-    if constexpr (std::is_same_v<T, int>) return scratch_int_;
-    else return scratch_double_;
+  // The permutation's target buffers, one per permuted array, sized like them.
+  void size_scratch() {
+    int a = 0;
+    for (const std::vector<double>* v : {&w_.pos, &w_.vel, &w_.omega, &force_, &torque_,
+                                         &w_.quat, &m_.radius, &m_.mass, &m_.inv_mass,
+                                         &m_.inv_inertia, &wall_history_})
+      scratch_double_[a++].resize(v->size());
+    scratch_int_[0].resize(w_.id.size());
+    scratch_int_[1].resize(order_.size());
   }
 
-  void update_wall_coefficients() {
-    wall_coeff_.resize(m_.n);
-    for (int i = 0; i < m_.n; ++i)
-    {
+  void update_wall_coefficients(int first, int last) {
+    for (int i = first; i < last; ++i) {
       wall_coeff_[i] = contact_coefficients(m_.tablet_wall, m_.tangential_damping, m_.radius[i],
                                             m_.mass[i]);
       wall_coeff_[i].inv_r_min = 1.0 / m_.radius[i];
@@ -518,8 +536,8 @@ class DemBackend final : public Backend {
   State w_;                               // the state in the backend's order
   std::vector<int> order_;                // the caller's index of the backend's tablet k (n)
   std::vector<int> new_order_;            // scratch: the next renumbering (new k -> old k)
-  std::vector<double> scratch_double_;
-  std::vector<int> scratch_int_;
+  std::vector<double> scratch_double_[11];  // permutation targets (see size_scratch)
+  std::vector<int> scratch_int_[2];
   std::vector<double> force_, torque_;    // per tablet (n x 3)
   std::vector<ThreadFlags> flags_;        // one per thread (own cache line)
   dem::SpinBarrier barrier_;
