@@ -100,10 +100,10 @@ class DemBackend final : public Backend {
 
   // Per step: pair forces | barrier | per tablet: gather + walls, second half kick, stability
   // check, and (unless it is the call's last step) the next step's first half kick and drift
-  // | barrier. Two barriers per step; a neighbour-list rebuild adds one when a tablet has moved
-  // more than skin/2. Each thread reports its first failure, largest overlap and whether it saw a
+  // | barrier. Two barriers per step; a neighbour-list rebuild (when a tablet has moved more than
+  // skin/2) adds six. Each thread reports its first failure, largest overlap and whether it saw a
   // displacement that needs a rebuild in its own cache line; every thread combines them in thread
-  // order (= tablet order, static schedule), so all threads take the same branch.
+  // order (= tablet order: contiguous shares), so all threads take the same branch.
   void advance(const Model& model, State& s, int n_steps, Failure& failure) {
     if (n_steps <= 0) return;
 #pragma omp parallel num_threads(threads_)
