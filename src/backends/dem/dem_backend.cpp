@@ -101,7 +101,7 @@ class DemBackend final : public Backend {
   // Per step: pair forces | barrier | per tablet: gather + walls, second half kick, stability
   // check, and (unless it is the call's last step) the next step's first half kick and drift
   // | barrier. Two barriers per step; a neighbour-list rebuild (when a tablet has moved more than
-  // skin/2) adds six. Each thread reports its first failure, largest overlap and whether it saw a
+  // skin/2) adds eight. Each thread reports its first failure, largest overlap and whether it saw a
   // displacement that needs a rebuild in its own cache line; every thread combines them in thread
   // order (= tablet order: contiguous shares), so all threads take the same branch.
   void advance(const Model& model, State& s, int n_steps, Failure& failure) {
@@ -235,8 +235,7 @@ class DemBackend final : public Backend {
       neighbors_.build_begin(n, w_.pos.data(), m_.r_max, skin_, threads);
     }
     barrier_.wait();
-    update_wall_coefficients(first, last);
-    barrier_.wait();
+    update_wall_coefficients(first, last);  // read only after the last barrier below
     neighbors_.build_search(tid, threads, n, w_.pos.data(), m_.radius.data());
     barrier_.wait();
     if (tid == 0) {
