@@ -2,7 +2,8 @@
 //
 // Integration: velocity Verlet in the LAMMPS/LIGGGHTS form (half kick, drift, forces, half
 // kick): second order in positions, symplectic for conservative forces; the dashpot and the
-// tangential spring see the half-step velocities. Orientations: q += dt/2 (0, w) q, normalised.
+// tangential spring see the half-step velocities. Orientations: q += dt/2 (0, w) q, renormalised
+// on every 16th step.
 //
 // Threads and determinism: one OpenMP region spans all steps of a call. Pair forces are computed
 // per pair into a per-pair buffer (phase 1, parallel over pairs), then each tablet gathers its
@@ -14,6 +15,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -36,6 +38,8 @@ using dem::hertz_mindlin;
 
 // Wall slots per tablet: 0 = cylinder, 1 = end wall z = -L/2, 2 = end wall z = +L/2, 3.. planes.
 constexpr int kCylinder = 0, kEndLow = 1, kEndHigh = 2, kFirstPlane = 3;
+// Per-tablet arrays of doubles the backend renumbers at a build (DemBackend::per_tablet_arrays).
+constexpr std::size_t kTabletArrays = 11;
 
 // What stopped a step (first failure in tablet order), reported after the parallel region.
 struct Failure {
@@ -44,8 +48,6 @@ struct Failure {
   double value = 0;
 };
 
-// What one thread saw during a step: its first failure, its largest overlap ratio, and whether one
-// of its tablets moved more than skin/2 since the last neighbour-list build.
 // What the pair phase leaves for the gather, one cache line per pair.
 struct alignas(64) PairOut {
   double force[3];   // on the pair's owner
@@ -53,6 +55,8 @@ struct alignas(64) PairOut {
   double overlap;    // overlap / min radius
 };
 
+// What one thread saw during a step: its first failure, its largest overlap ratio, and whether one
+// of its tablets moved more than skin/2 since the last neighbour-list build.
 struct alignas(64) ThreadFlags {
   Failure failure;
   double max_overlap = 0;
@@ -182,8 +186,8 @@ class DemBackend final : public Backend {
       permutation = c >= 0 && static_cast<std::size_t>(c) < n && !seen[c];
       if (permutation) seen[c] = 1;
     }
-    if (!permutation || quat.size() != 4 * n || force_.size() != 3 * n || wall_history_.size() != 3 * n * n_walls_ ||
-        neighbors_.pair_count() < 0)
+    if (!permutation || quat.size() != 4 * n || force_.size() != 3 * n ||
+        wall_history_.size() != 3 * n * n_walls_ || neighbors_.pair_count() < 0)
       throw InputError("checkpoint: DEM state does not match the scene");
     // The model in the saved tablet order; the state follows at the next step's copy_in.
     m_ = model;
@@ -214,22 +218,14 @@ class DemBackend final : public Backend {
     barrier_.wait();
     // Each thread moves the rows it will own, so they start out in its core's cache.
     const auto [first, last] = chunk(n, tid, threads);
-    int a = 0;
-    for (std::vector<double>* v : {&w_.pos, &w_.vel, &w_.omega, &force_, &torque_})
-      permute_rows(*v, 3, scratch_double_[a++], first, last);
-    permute_rows(w_.quat, 4, scratch_double_[a++], first, last);
-    for (std::vector<double>* v : {&m_.radius, &m_.mass, &m_.inv_mass, &m_.inv_inertia})
-      permute_rows(*v, 1, scratch_double_[a++], first, last);
-    permute_rows(wall_history_, 3 * n_walls_, scratch_double_[a++], first, last);
+    const auto arrays = per_tablet_arrays();
+    for (std::size_t a = 0; a < arrays.size(); ++a)
+      permute_rows(*arrays[a].values, arrays[a].width, scratch_double_[a], first, last);
     permute_rows(w_.id, 1, scratch_int_[0], first, last);
     permute_rows(order_, 1, scratch_int_[1], first, last);
     barrier_.wait();
     if (tid == 0) {
-      a = 0;
-      for (std::vector<double>* v : {&w_.pos, &w_.vel, &w_.omega, &force_, &torque_, &w_.quat,
-                                     &m_.radius, &m_.mass, &m_.inv_mass, &m_.inv_inertia,
-                                     &wall_history_})
-        v->swap(scratch_double_[a++]);
+      for (std::size_t a = 0; a < arrays.size(); ++a) arrays[a].values->swap(scratch_double_[a]);
       w_.id.swap(scratch_int_[0]);
       order_.swap(scratch_int_[1]);
       neighbors_.build_begin(n, w_.pos.data(), m_.r_max, skin_, threads);
@@ -251,7 +247,6 @@ class DemBackend final : public Backend {
     barrier_.wait();
   }
 
-  // v (n x width) reordered so that its k-th row is old row new_order_[k].
   // Rows [first, last) of v (n x width) reordered into out: row k is old row new_order_[k].
   // out must have v's size (sized once in init).
   template <class T>
@@ -263,13 +258,22 @@ class DemBackend final : public Backend {
       for (int d = 0; d < width; ++d) out[to + d] = v[from + d];
     }
   }
+  // Every per-tablet array of doubles that moves with its tablet at a renumbering (besides the
+  // ints w_.id and order_), with its row width.
+  struct TabletArray {
+    std::vector<double>* values;
+    int width;
+  };
+  std::array<TabletArray, kTabletArrays> per_tablet_arrays() {
+    return {{{&w_.pos, 3}, {&w_.vel, 3}, {&w_.omega, 3}, {&w_.quat, 4}, {&force_, 3},
+             {&torque_, 3}, {&wall_history_, 3 * n_walls_}, {&m_.radius, 1}, {&m_.mass, 1},
+             {&m_.inv_mass, 1}, {&m_.inv_inertia, 1}}};
+  }
   // The permutation's target buffers, one per permuted array, sized like them.
   void size_scratch() {
-    int a = 0;
-    for (const std::vector<double>* v : {&w_.pos, &w_.vel, &w_.omega, &force_, &torque_,
-                                         &w_.quat, &m_.radius, &m_.mass, &m_.inv_mass,
-                                         &m_.inv_inertia, &wall_history_})
-      scratch_double_[a++].resize(v->size());
+    const auto arrays = per_tablet_arrays();
+    for (std::size_t a = 0; a < arrays.size(); ++a)
+      scratch_double_[a].resize(arrays[a].values->size());
     scratch_int_[0].resize(w_.id.size());
     scratch_int_[1].resize(order_.size());
   }
@@ -535,7 +539,7 @@ class DemBackend final : public Backend {
   State w_;                               // the state in the backend's order
   std::vector<int> order_;                // the caller's index of the backend's tablet k (n)
   std::vector<int> new_order_;            // scratch: the next renumbering (new k -> old k)
-  std::vector<double> scratch_double_[11];  // permutation targets (see size_scratch)
+  std::vector<double> scratch_double_[kTabletArrays];  // permutation targets (size_scratch)
   std::vector<int> scratch_int_[2];
   std::vector<double> force_, torque_;    // per tablet (n x 3)
   std::vector<ThreadFlags> flags_;        // one per thread (own cache line)

@@ -5,18 +5,6 @@
 
 namespace drumsim::dem {
 
-bool NeighborList::needs_rebuild(int n, const double* pos) const {
-  if (builds_ == 0 || static_cast<int>(pos_at_build_.size()) != 3 * n) return true;
-  const double limit2 = 0.25 * skin_ * skin_;
-  for (int k = 0; k < 3 * n; k += 3) {
-    const double dx = pos[k] - pos_at_build_[k];
-    const double dy = pos[k + 1] - pos_at_build_[k + 1];
-    const double dz = pos[k + 2] - pos_at_build_[k + 2];
-    if (dx * dx + dy * dy + dz * dz > limit2) return true;
-  }
-  return false;
-}
-
 void NeighborList::bin(int n, const double* pos, double r_max, double skin) {
   // Grid over the bounding box; cell >= 2 r_max + skin. Cap the cell count at ~2n + 64 so one
   // stray tablet far away cannot blow up memory (cells just grow larger).
@@ -62,15 +50,6 @@ void NeighborList::cell_order(int n, const double* pos, double r_max, double ski
                               std::vector<int>& order) {
   bin(n, pos, r_max, skin);
   order.assign(cell_items_.begin(), cell_items_.end());
-}
-
-void NeighborList::build(int n, const double* pos, const double* radius, double r_max,
-                         double skin, const int* old_index) {
-  build_begin(n, pos, r_max, skin, 1);
-  build_search(0, 1, n, pos, radius);
-  build_assemble(n);
-  build_fill(0, 1, n, old_index);
-  build_finish(n, pos);
 }
 
 void NeighborList::build_begin(int n, const double* pos, double r_max, double skin,

@@ -24,15 +24,12 @@ class NeighborList {
  public:
   // The tablets in cell order: order[k] = index of the tablet that comes k-th (a permutation).
   void cell_order(int n, const double* pos, double r_max, double skin, std::vector<int>& order);
-  // Builds the list for positions pos (n x 3) and radii; carries history over from the old list.
-  // old_index[i] = the index tablet i had when the old list was built (nullptr: unchanged).
-  void build(int n, const double* pos, const double* radius, double r_max, double skin,
-             const int* old_index = nullptr);
-
-  // The same build in phases, for `threads` threads that separate the phases by barriers:
-  // begin (one thread) | search (all) | assemble (one) | fill (all) | finish (one). Thread t
-  // handles the contiguous tablet share chunk(n, t, threads), so the list is the same at every
-  // thread count.
+  // Builds the list for positions pos (n x 3) and radii, carrying history over from the old list,
+  // in phases for `threads` threads that separate the phases by barriers (one thread: call them
+  // in order): begin (one thread) | search (all) | assemble (one) | fill (all) | finish (one).
+  // Thread t handles the contiguous tablet share chunk(n, t, threads), so the list is the same
+  // at every thread count. old_index[i] = the index tablet i had when the old list was built
+  // (nullptr: unchanged).
   void build_begin(int n, const double* pos, double r_max, double skin, int threads);
   void build_search(int t, int threads, int n, const double* pos, const double* radius);
   void build_assemble(int n);
@@ -45,8 +42,6 @@ class NeighborList {
     const long long e = static_cast<long long>(n) * (t + 1) / threads;
     return {static_cast<int>(b), static_cast<int>(e)};
   }
-  // True when some tablet has moved more than skin/2 since the last build.
-  bool needs_rebuild(int n, const double* pos) const;
   // True when tablet i (now at x) has moved more than skin/2 since the last build.
   bool moved_beyond_skin(int i, const double* x) const {
     const double* x0 = &pos_at_build_[3 * i];
