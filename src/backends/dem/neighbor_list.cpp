@@ -28,15 +28,13 @@ void NeighborList::bin(int n, const double* pos, double r_max, double skin) {
   for (int d = 0; d < 3; ++d) grid_lo_[d] = n > 0 ? lo[d] : 0;
   grid_cell_ = cell;
   const int n_cells = dims[0] * dims[1] * dims[2];
-  auto coord = [&](int i, int d) {
-    return std::min(dims[d] - 1, static_cast<int>((pos[3 * i + d] - lo[d]) / cell));
-  };
 
   // Counting sort of tablets into cells.
   cell_of_.resize(n);
   cell_start_.assign(n_cells + 1, 0);
   for (int i = 0; i < n; ++i) {
-    const int c = (coord(i, 2) * dims[1] + coord(i, 1)) * dims[0] + coord(i, 0);
+    const int c = (cell_coord(pos, i, 2) * dims[1] + cell_coord(pos, i, 1)) * dims[0] +
+                  cell_coord(pos, i, 0);
     cell_of_[i] = c;
     ++cell_start_[c + 1];
   }
@@ -78,9 +76,6 @@ void NeighborList::build_search(int t, int threads, int n, const double* pos,
   // Pairs within r_i + r_j + skin of thread t's tablets, in cell-scan order; start_[i + 1]
   // holds i's count until build_assemble.
   const int* dims = grid_dims_;
-  auto cell_coord = [&](int i, int d) {
-    return std::min(dims[d] - 1, static_cast<int>((pos[3 * i + d] - grid_lo_[d]) / grid_cell_));
-  };
   std::vector<int>& out = thread_partners_[t];
   out.clear();
   const auto [first, last] = chunk(n, t, threads);
@@ -88,7 +83,7 @@ void NeighborList::build_search(int t, int threads, int n, const double* pos,
     const std::size_t before = out.size();
     const double xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
     const double ri = radius[i];
-    const int cx = cell_coord(i, 0), cy = cell_coord(i, 1), cz = cell_coord(i, 2);
+    const int cx = cell_coord(pos, i, 0), cy = cell_coord(pos, i, 1), cz = cell_coord(pos, i, 2);
     for (int dz = -1; dz <= 1; ++dz) {
       const int z = cz + dz;
       if (z < 0 || z >= dims[2]) continue;

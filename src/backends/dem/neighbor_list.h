@@ -12,6 +12,7 @@
 // owner's row; a pair whose owner changes gets its spring negated); pairs that drop out had
 // separated (history zero anyway).
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -79,6 +80,12 @@ class NeighborList {
 
   // Sorts tablets into grid cells (cell_of_, cell_start_, cell_items_, grid_*).
   void bin(int n, const double* pos, double r_max, double skin);
+
+  // Tablet i's cell coordinate along d in the grid of the last bin().
+  int cell_coord(const double* pos, int i, int d) const {
+    return std::min(grid_dims_[d] - 1,
+                    static_cast<int>((pos[3 * i + d] - grid_lo_[d]) / grid_cell_));
+  }
 
   // The grid of the last bin().
   double grid_lo_[3] = {0, 0, 0};
