@@ -1,5 +1,6 @@
-// Determinism: the same scene and seed give bit-identical states run to run and at 1 and 2
-// threads (the force gather order does not depend on the thread count: docs/dem.md).
+// Determinism: the same scene and seed give bit-identical states run to run, at 1, 2 and 3
+// threads (each tablet's force is summed in pair order whatever the split between threads:
+// docs/dem.md), and whether the steps are taken in one call or several.
 #include <gtest/gtest.h>
 
 #include "backends/backend.h"
@@ -9,13 +10,14 @@
 namespace drumsim {
 namespace {
 
-std::uint64_t run_hash(const Prepared& p, int threads, int steps) {
+// The state after `steps` steps taken in `calls` equal calls.
+std::uint64_t run_hash(const Prepared& p, int threads, int steps, int calls = 1) {
   BackendOptions o;
   o.threads = threads;
   auto dem = make_backend("dem", o);
   State s = p.state;
   dem->init(p.model, s);
-  dem->step(p.model, s, steps);
+  for (int c = 0; c < calls; ++c) dem->step(p.model, s, steps / calls);
   return state_hash(s);
 }
 
@@ -29,6 +31,11 @@ TEST(Determinism, SameSeedSameStateAtOneAndTwoThreads) {
   const std::uint64_t h1 = run_hash(a, 1, steps);
   EXPECT_EQ(h1, run_hash(a, 1, steps));
   EXPECT_EQ(h1, run_hash(a, 2, steps));
+  // Three threads split the tablets unevenly and put more pairs across the splits.
+  EXPECT_EQ(h1, run_hash(a, 3, steps));
+  // A call ends with a half kick and keeps the forces; the next starts from them.
+  EXPECT_EQ(h1, run_hash(a, 1, steps, 6));
+  EXPECT_EQ(h1, run_hash(a, 2, steps, 6));
   // A different seed gives a different packing.
   const Scene other = load_scene(std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
                                  {"tablets.count=300", "simulation.settle=0.2", "simulation.seed=2"});

@@ -5,18 +5,29 @@
 // tangential spring see the half-step velocities. Orientations: q += dt/2 (0, w) q, renormalised
 // on every 16th step.
 //
-// Threads and determinism: one OpenMP region spans all steps of a call. Pair forces are computed
-// per pair into a per-pair buffer (phase 1, parallel over pairs), then each tablet gathers its
-// pairs in a fixed order — first those it owns, then those where it is the partner, each in
-// increasing pair index — adds its walls, and is integrated (phase 2, parallel over tablets: the
-// second half kick of this step and, fused with it, the first half kick and drift of the next).
-// Two barriers per step. No atomics, no reduction whose order depends on the thread count:
-// 1 and N threads give bit-identical states.
+// One sweep per step. Every listed pair (i, j) has i < j (the neighbour list is a half list in
+// the backend's cell order), so the tablets are swept in increasing index: row i's pairs are
+// computed and their forces added to i and subtracted from j (Newton's third law), and then
+// tablet i is complete: no later row touches it. Its walls are added and it is integrated at
+// once (second half kick of this step and, fused with it, the first half kick and drift of the
+// next), while its data is in cache. Each tablet's force is thus the sum of its contacts in
+// increasing pair index, then its walls.
+//
+// Threads and determinism: one OpenMP region spans all steps of a call. Thread t sweeps a
+// contiguous range of tablets. Pairs whose partner lies in a later thread's range ("cross
+// pairs") are computed first, shared out evenly between the threads, into a small buffer; after a
+// barrier each thread first adds the cross pairs its tablets are partners of (they come from
+// lower rows, so they are the first terms of those sums), then sweeps its range, taking its own
+// cross pairs from the buffer at their place in the sequence. Every tablet's force is the same
+// sum in the same order at any thread count and any partition: 1 and N threads give
+// bit-identical states. Two barriers per step, no atomics. The partition is balanced by the
+// tablets' pair counts at each neighbour-list build.
 #include <omp.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -46,14 +57,25 @@ struct Failure {
   int kind = 0;  // 0 none, 1 overlap, 2 non-finite, 3 left the drum
   int i = -1, j = -1;
   double value = 0;
+  // Place in (tablet, pair) order: owner i, then the pair index; a tablet's own checks (walls,
+  // non-finite, outside) after its pairs. The smallest wins, whichever thread saw it.
+  std::int64_t key = INT64_MAX;
 };
 
-// What the pair phase leaves for the gather, one cache line per pair.
+inline std::int64_t failure_key(int i, int sub) {
+  return (static_cast<std::int64_t>(i) << 32) + static_cast<std::uint32_t>(sub);
+}
+
+// A cross pair's result, one cache line each.
 struct alignas(64) PairOut {
   double force[3];   // on the pair's owner
   double couple[3];  // n x F_t
-  double overlap;    // overlap / min radius
+  bool touching;
 };
+
+// Sweep modes: forces only (init), forces + second half kick (a call's last step), or also the
+// next step's first half kick and drift (every other step).
+enum class Sweep { kForces, kFinish, kFinishAndNext };
 
 // What one thread saw during a step: its first failure, its largest overlap ratio, and whether one
 // of its tablets moved more than skin/2 since the last neighbour-list build.
@@ -85,11 +107,9 @@ class DemBackend final : public Backend {
     size_scratch();
     barrier_.reset(1);
     rebuild(0, 1);
-    // The first step's half kick needs the forces of the initial state (pair phase, then walls).
-    for (int k = 0; k < neighbors_.pair_count(); ++k) pair_force(m_, w_, k);
-    double worst = 0;
-    int worst_j = -1;
-    for (int i = 0; i < n; ++i) gather(m_, w_, i, worst, worst_j);
+    // The first step's half kick needs the forces of the initial state.
+    ThreadFlags flags;
+    sweep(m_, w_, 0, Sweep::kForces, flags);
   }
 
   // The caller's state in, n_steps on the backend's own (spatially sorted) copy, and back out.
@@ -102,12 +122,12 @@ class DemBackend final : public Backend {
     if (failure.kind) throw RunError(describe(failure, m_, w_));
   }
 
-  // Per step: pair forces | barrier | per tablet: gather + walls, second half kick, stability
-  // check, and (unless it is the call's last step) the next step's first half kick and drift
-  // | barrier. Two barriers per step; a neighbour-list rebuild (when a tablet has moved more than
-  // skin/2) adds eight. Each thread reports its first failure, largest overlap and whether it saw a
+  // Per step: cross pairs | barrier | sweep (pairs, walls, second half kick, stability check,
+  // and unless it is the call's last step the next step's first half kick and drift) | barrier.
+  // Two barriers per step; a neighbour-list rebuild (when a tablet has moved more than skin/2)
+  // adds eight. Each thread reports its first failure, largest overlap and whether it saw a
   // displacement that needs a rebuild in its own cache line; every thread combines them in thread
-  // order (= tablet order: contiguous shares), so all threads take the same branch.
+  // order, so all threads take the same branch.
   void advance(const Model& model, State& s, int n_steps, Failure& failure) {
     if (n_steps <= 0) return;
 #pragma omp parallel num_threads(threads_)
@@ -116,11 +136,12 @@ class DemBackend final : public Backend {
       {
         barrier_.reset(omp_get_num_threads());
         flags_.assign(omp_get_num_threads(), ThreadFlags{});
+        if (static_cast<int>(part_.size()) != omp_get_num_threads() + 1)
+          partition(omp_get_num_threads());
       }  // implicit barrier
       const int tid = omp_get_thread_num(), threads = omp_get_num_threads();
       ThreadFlags& mine = flags_[tid];
-      const auto [first, last] = chunk(model.n, tid, threads);
-      for (int i = first; i < last; ++i) kick_drift(model, s, i, mine);
+      for (int i = part_[tid]; i < part_[tid + 1]; ++i) kick_drift(model, s, i, mine);
       barrier_.wait();
       for (int it = 0; it < n_steps; ++it) {
         if (tid == 0) {
@@ -135,26 +156,20 @@ class DemBackend final : public Backend {
           mine.rebuild = false;
           rebuild(tid, threads);
         }
-        // The pairs this thread's tablets own: their records are then written and (mostly) read
-        // on the same core.
-        const int pair_last = last > first ? neighbors_.pair_end(last - 1) : 0;
-        for (int k = first < last ? neighbors_.pair_begin(first) : 0; k < pair_last; ++k)
-          pair_force(model, s, k);
+        const auto [c0, c1] = chunk(static_cast<int>(cross_.size()), tid, threads);
+        for (int c = c0; c < c1; ++c) cross_pair(model, s, c, mine);
         barrier_.wait();
-        const bool last_step = it + 1 == n_steps;
-        for (int i = first; i < last; ++i) {
-          finish_tablet(model, s, i, mine);
-          if (!last_step) kick_drift(model, s, i, mine);
-        }
+        sweep(model, s, tid, it + 1 == n_steps ? Sweep::kFinish : Sweep::kFinishAndNext, mine);
         barrier_.wait();
         bool any_failure = false;
         for (const ThreadFlags& t : flags_) any_failure = any_failure || t.failure.kind != 0;
         if (any_failure) break;  // every thread sees the same flags after the barrier
       }
     }
-    for (const ThreadFlags& t : flags_) max_overlap_ = std::max(max_overlap_, t.max_overlap);
-    for (const ThreadFlags& t : flags_)
-      if (t.failure.kind && !failure.kind) failure = t.failure;
+    for (const ThreadFlags& t : flags_) {
+      max_overlap_ = std::max(max_overlap_, t.max_overlap);
+      if (t.failure.kind && t.failure.key < failure.key) failure = t.failure;
+    }
   }
 
   double max_overlap_ratio() const override { return max_overlap_; }
@@ -205,6 +220,7 @@ class DemBackend final : public Backend {
     size_scratch();
     grow_pair_buffers();
     set_pair_coefficients(m_, 0, neighbors_.pair_count());
+    partition(1);
   }
 
  private:
@@ -241,7 +257,10 @@ class DemBackend final : public Backend {
     barrier_.wait();
     neighbors_.build_fill(tid, threads, n, new_order_.data());
     barrier_.wait();
-    if (tid == 0) neighbors_.build_finish(n, w_.pos.data());
+    if (tid == 0) {
+      neighbors_.build_finish(n, w_.pos.data());
+      partition(threads);
+    }
     const auto [pair_first, pair_last] = chunk(neighbors_.pair_count(), tid, threads);
     set_pair_coefficients(m_, pair_first, pair_last);
     barrier_.wait();
@@ -319,15 +338,11 @@ class DemBackend final : public Backend {
     s.drum_angle = w_.drum_angle;
   }
 
-  // After a neighbour-list build: grow the pair buffers (with headroom, so steady runs stop
-  // allocating), and fill in the contact coefficients of pairs [first, last).
+  // After a neighbour-list build: grow the pair coefficients (with headroom, so steady runs stop
+  // allocating); set_pair_coefficients fills in pairs [first, last).
   void grow_pair_buffers() {
     const std::size_t pairs = static_cast<std::size_t>(neighbors_.pair_count());
-    if (pair_out_.size() < pairs) {
-      const std::size_t cap = pairs + pairs / 4;
-      pair_out_.resize(cap);
-      pair_coeff_.resize(cap);
-    }
+    if (pair_coeff_.size() < pairs) pair_coeff_.resize(pairs + pairs / 4);
   }
   void set_pair_coefficients(const Model& model, int first, int last) {
     for (int k = first; k < last; ++k) {
@@ -360,36 +375,38 @@ class DemBackend final : public Backend {
   }
 
   // First half kick and drift of tablet i; notes when it has moved far enough to need a rebuild.
+  // The force and torque have then been used: they are zeroed for the next step's sums.
   void kick_drift(const Model& model, State& s, int i, ThreadFlags& flags) {
     half_kick(model, s, i);
+    for (int d = 0; d < 3; ++d) force_[3 * i + d] = torque_[3 * i + d] = 0;
     double* x = &s.pos[3 * i];
     for (int d = 0; d < 3; ++d) x[d] += model.dt * s.vel[3 * i + d];
     rotate_quaternion(&s.quat[4 * i], &s.omega[3 * i], model.dt, s.step % 16 == 0);
     if (neighbors_.moved_beyond_skin(i, x)) flags.rebuild = true;
   }
 
-  // Tablet i after the pair phase: its force and torque, the second half kick, and the
-  // instability guard (excessive overlap, a non-finite value, outside the drum).
-  void finish_tablet(const Model& model, State& s, int i, ThreadFlags& flags) {
-    double worst = 0;
-    int worst_j = -1;
-    gather(model, s, i, worst, worst_j);
+  // Tablet i once its sums are complete: the second half kick and the instability guard
+  // (excessive wall overlap, a non-finite value, outside the drum).
+  void finish_tablet(const Model& model, State& s, int i, double wall_worst, ThreadFlags& flags) {
     half_kick(model, s, i);
-    flags.max_overlap = std::max(flags.max_overlap, worst);
-    if (flags.failure.kind) return;
-    if (worst > model.max_overlap) {
-      flags.failure = {1, i, worst_j, worst};
-      return;
+    flags.max_overlap = std::max(flags.max_overlap, wall_worst);
+    Failure f;
+    if (wall_worst > model.max_overlap) {
+      f = {1, i, -1, wall_worst};
+    } else {
+      const Vec3 x = s.position(i), v = s.velocity(i);
+      const bool finite = std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z);
+      bool outside = false;
+      if (model.drum_enabled) {
+        outside = x.x * x.x + x.y * x.y > model.drum_radius * model.drum_radius;
+        if (model.end_walls != EndWalls::kNone)
+          outside = outside || std::abs(x.z) > model.drum_half_length;
+      }
+      if (finite && !outside) return;
+      f = {finite ? 3 : 2, i, -1, 0};
     }
-    const Vec3 x = s.position(i), v = s.velocity(i);
-    const bool finite = std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z);
-    bool outside = false;
-    if (model.drum_enabled) {
-      outside = x.x * x.x + x.y * x.y > model.drum_radius * model.drum_radius;
-      if (model.end_walls != EndWalls::kNone)
-        outside = outside || std::abs(x.z) > model.drum_half_length;
-    }
-    if (!finite || outside) flags.failure = {finite ? 3 : 2, i, -1, 0};
+    f.key = failure_key(i, -1);  // after all of i's pairs
+    if (f.key < flags.failure.key) flags.failure = f;
   }
 
   // dq/dt = 1/2 (0, w) (x) q, first order. The step grows |q|^2 by 1 + (w dt/2)^2 (< 1e-4 for
@@ -407,32 +424,125 @@ class DemBackend final : public Backend {
     q[0] = nw * inv; q[1] = nx * inv; q[2] = ny * inv; q[3] = nz * inv;
   }
 
-  // Phase 1 for one pair k = (i, j): force on i and the couple n x F_t into the pair buffers.
-  void pair_force(const Model& model, const State& s, int k) {
-    const int i = neighbors_.first_of(k), j = neighbors_.partner(k);
+  // Pair k = (i, j): the force on i and the couple n x F_t; false (history zeroed) when the two
+  // do not touch. Notes the overlap ratio and an excessive overlap in flags.
+  bool pair_contact(const Model& model, const State& s, int k, int i, int j, Vec3& force,
+                    Vec3& couple, ThreadFlags& flags) {
     double* hist = neighbors_.history(k);
-    PairOut& out = pair_out_[k];
-    double* f = out.force;
-    double* c = out.couple;
     const double ri = model.radius[i], rj = model.radius[j];
     const Vec3 d = s.position(j) - s.position(i);
     const double dist2 = dot(d, d), cut = ri + rj;
     if (dist2 >= cut * cut) {
       hist[0] = hist[1] = hist[2] = 0;
-      f[0] = f[1] = f[2] = c[0] = c[1] = c[2] = 0;
-      out.overlap = 0;
-      return;
+      return false;
     }
     const double dist = std::sqrt(dist2);
     const double delta = cut - dist;
     const Vec3 n = d / dist;  // from i to j
     const Vec3 wi = Vec3::load(&s.omega[3 * i]), wj = Vec3::load(&s.omega[3 * j]);
     const Vec3 vr = s.velocity(i) - s.velocity(j) + cross(wi * ri + wj * rj, n);
+    const ContactCoefficients& coeff = pair_coeff_[k];
     const ContactForce cf =
-        hertz_mindlin(pair_coeff_[k], model.slip_direction, delta, n, vr, model.dt, hist);
-    cf.force.store(f);
-    cross(n, cf.tangent).store(c);
-    out.overlap = delta * pair_coeff_[k].inv_r_min;
+        hertz_mindlin(coeff, model.slip_direction, delta, n, vr, model.dt, hist);
+    force = cf.force;
+    couple = cross(n, cf.tangent);
+    const double ratio = delta * coeff.inv_r_min;
+    flags.max_overlap = std::max(flags.max_overlap, ratio);
+    if (ratio > model.max_overlap) {
+      const Failure f{1, i, j, ratio, failure_key(i, k)};
+      if (f.key < flags.failure.key) flags.failure = f;
+    }
+    return true;
+  }
+
+  // Cross pair c into its buffer slot (any thread may compute any cross pair).
+  void cross_pair(const Model& model, const State& s, int c, ThreadFlags& flags) {
+    const int k = cross_[c];
+    PairOut& out = cross_out_[c];
+    Vec3 f, couple;
+    out.touching =
+        pair_contact(model, s, k, neighbors_.first_of(k), neighbors_.partner(k), f, couple, flags);
+    f.store(out.force);
+    couple.store(out.couple);
+  }
+
+  // Thread t's sweep over its tablets [part_[t], part_[t + 1]) (see the top of the file): the
+  // cross pairs it is partner of, then row by row the pairs (the own cross pairs from their
+  // buffer), the walls and, per mode, the integration. force_ and torque_ are zero on entry
+  // (kick_drift zeroed them) and hold each tablet's total on exit.
+  void sweep(const Model& model, State& s, int t, Sweep mode, ThreadFlags& flags) {
+    const int first = part_[t], last = part_[t + 1];
+    for (int c = 0; c < cross_begin_[t]; ++c) {
+      const PairOut& out = cross_out_[c];
+      const int j = neighbors_.partner(cross_[c]);
+      if (!out.touching || j < first || j >= last) continue;
+      double* fj = &force_[3 * j];
+      double* tj = &torque_[3 * j];
+      const double rj = model.radius[j];
+      for (int d = 0; d < 3; ++d) {
+        fj[d] -= out.force[d];
+        tj[d] += out.couple[d] * rj;
+      }
+    }
+    int next_cross = cross_begin_[t];
+    for (int i = first; i < last; ++i) {
+      const double ri = model.radius[i];
+      Vec3 fi = Vec3::load(&force_[3 * i]), ti = Vec3::load(&torque_[3 * i]);
+      for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k) {
+        const int j = neighbors_.partner(k);
+        if (j >= last) {  // a cross pair, computed before the barrier
+          const PairOut& out = cross_out_[next_cross++];
+          if (out.touching) {
+            fi += Vec3::load(out.force);
+            ti += Vec3::load(out.couple) * ri;
+          }
+          continue;
+        }
+        Vec3 f, couple;
+        if (!pair_contact(model, s, k, i, j, f, couple, flags)) continue;
+        fi += f;
+        ti += couple * ri;
+        double* fj = &force_[3 * j];
+        double* tj = &torque_[3 * j];
+        const double rj = model.radius[j];
+        fj[0] -= f.x; fj[1] -= f.y; fj[2] -= f.z;
+        tj[0] += couple.x * rj; tj[1] += couple.y * rj; tj[2] += couple.z * rj;
+      }
+      double wall_worst = 0;
+      add_walls(model, s, i, fi, ti, wall_worst);
+      fi.store(&force_[3 * i]);
+      ti.store(&torque_[3 * i]);
+      if (mode == Sweep::kForces) continue;
+      finish_tablet(model, s, i, wall_worst, flags);
+      if (mode == Sweep::kFinishAndNext) kick_drift(model, s, i, flags);
+    }
+  }
+
+  // The split of the tablets between `threads` threads (part_) and the cross pairs it makes
+  // (cross_, cross_begin_). Each range gets about the same work, counted as 2 per tablet (walls,
+  // integration) + 1 per listed pair. Results do not depend on the split.
+  void partition(int threads) {
+    const int n = m_.n;
+    part_.assign(threads + 1, n);
+    part_[0] = 0;
+    const double per_tablet = 2.0;
+    const double total = per_tablet * n + neighbors_.pair_count();
+    double work = 0;
+    int t = 1;
+    for (int i = 0; i < n && t < threads; ++i) {
+      work += per_tablet + (neighbors_.pair_end(i) - neighbors_.pair_begin(i));
+      while (t < threads && work >= total * t / threads) part_[t++] = i + 1;
+    }
+    cross_begin_.assign(threads + 1, 0);
+    cross_.clear();
+    for (int r = 0; r < threads; ++r) {
+      cross_begin_[r] = static_cast<int>(cross_.size());
+      for (int i = part_[r]; i < part_[r + 1]; ++i)
+        for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k)
+          if (neighbors_.partner(k) >= part_[r + 1]) cross_.push_back(k);
+    }
+    cross_begin_[threads] = static_cast<int>(cross_.size());
+    if (cross_out_.size() < cross_.size()) cross_out_.resize(cross_.size() + cross_.size() / 4);
   }
 
   // One tablet against one wall: n points from the tablet into the wall, vw = wall velocity at
@@ -453,28 +563,12 @@ class DemBackend final : public Backend {
     worst = std::max(worst, delta * wall_coeff_[i].inv_r_min);
   }
 
-  // Force and torque on tablet i from its pairs (in a fixed order: first the pairs it owns, then
-  // those where it is the partner, each by increasing pair index) and its walls, into force_ and
-  // torque_; worst = largest overlap ratio, worst_j its partner (-1 = a wall).
-  void gather(const Model& model, const State& s, int i, double& worst, int& worst_j) {
+  // Tablet i's walls (cylinder, end walls, planes), added into f and t; wall_worst = the largest
+  // wall overlap ratio.
+  void add_walls(const Model& model, const State& s, int i, Vec3& f, Vec3& t,
+                 double& wall_worst) {
     const double omega_end = model.end_walls == EndWalls::kRotating ? model.omega : 0.0;
     const double ri = model.radius[i];
-    Vec3 f, t;
-    for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k) {
-      const PairOut& out = pair_out_[k];
-      f += Vec3::load(out.force);
-      t += Vec3::load(out.couple) * ri;
-      if (out.overlap > worst) { worst = out.overlap; worst_j = neighbors_.partner(k); }
-    }
-    // As the partner: -F, and the couple R_j n x F_t with the same sign as the owner's.
-    for (int r = neighbors_.reverse_begin(i); r < neighbors_.reverse_end(i); ++r) {
-      const int k = neighbors_.reverse_pair(r);
-      const PairOut& out = pair_out_[k];
-      f -= Vec3::load(out.force);
-      t += Vec3::load(out.couple) * ri;
-      if (out.overlap > worst) { worst = out.overlap; worst_j = neighbors_.first_of(k); }
-    }
-    double wall_worst = 0;
     const Vec3 x = s.position(i);
     if (model.drum_enabled) {
       // Most tablets are away from the mantle: test rho^2 against a bound a little inside the
@@ -505,9 +599,6 @@ class DemBackend final : public Backend {
       wall_contact(model, s, i, kFirstPlane + static_cast<int>(p),
                    ri - dot(x - pl.point, pl.normal), -pl.normal, Vec3{}, f, t, wall_worst);
     }
-    if (wall_worst > worst) { worst = wall_worst; worst_j = -1; }
-    f.store(&force_[3 * i]);
-    t.store(&torque_[3 * i]);
   }
 
   static std::string describe(const Failure& f, const Model& model, const State& s) {
@@ -544,7 +635,10 @@ class DemBackend final : public Backend {
   std::vector<double> force_, torque_;    // per tablet (n x 3)
   std::vector<ThreadFlags> flags_;        // one per thread (own cache line)
   dem::SpinBarrier barrier_;
-  std::vector<PairOut> pair_out_;         // (pairs)
+  std::vector<int> part_;                 // thread t sweeps tablets [part_[t], part_[t + 1])
+  std::vector<int> cross_;                // cross pairs (pair indices, increasing), by thread
+  std::vector<int> cross_begin_;          // thread t's own cross pairs start at cross_begin_[t]
+  std::vector<PairOut> cross_out_;        // (cross pairs)
   std::vector<ContactCoefficients> pair_coeff_;  // (pairs)
   std::vector<ContactCoefficients> wall_coeff_;  // tablet-wall, per tablet (n)
   std::vector<double> wall_history_;      // tangential spring per tablet and wall (n x walls x 3)
