@@ -45,13 +45,14 @@ inline ContactCoefficients contact_coefficients(const PairLaw& law, TangentialDa
   return c;
 }
 
-// n: unit normal from i towards j (or the wall); delta > 0: overlap; vr: velocity of i's contact
-// point relative to j's; hist: tangential spring (3), updated in place.
+// n: unit normal from i towards j (or the wall); delta > 0: overlap, sqrt_d = delta^{1/2},
+// quart_d = delta^{1/4}; vr: velocity of i's contact point relative to j's; hist: tangential
+// spring (3), updated in place. (The powers are arguments so that a caller can compute them for
+// many contacts at once: their square roots are a long dependency chain.)
 inline ContactForce hertz_mindlin(const ContactCoefficients& k, SlipDirection slip, double delta,
-                                  const Vec3& n, const Vec3& vr, double dt, double* hist) {
+                                  double sqrt_d, double quart_d, const Vec3& n, const Vec3& vr,
+                                  double dt, double* hist) {
   const double vn = dot(vr, n);  // > 0 while approaching
-  const double sqrt_d = std::sqrt(delta);
-  const double quart_d = std::sqrt(sqrt_d);
 
   // Normal: Hertz spring + Tsuji dashpot, paper eq. 6.
   double fn = k.kn * delta * sqrt_d + k.eta_n0 * quart_d * vn;
@@ -84,6 +85,12 @@ inline ContactForce hertz_mindlin(const ContactCoefficients& k, SlipDirection sl
   }
   s.store(hist);
   return {n * -fn + ft, ft};
+}
+
+inline ContactForce hertz_mindlin(const ContactCoefficients& k, SlipDirection slip, double delta,
+                                  const Vec3& n, const Vec3& vr, double dt, double* hist) {
+  const double sqrt_d = std::sqrt(delta);
+  return hertz_mindlin(k, slip, delta, sqrt_d, std::sqrt(sqrt_d), n, vr, dt, hist);
 }
 
 }  // namespace drumsim::dem

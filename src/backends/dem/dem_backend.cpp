@@ -73,6 +73,62 @@ struct alignas(64) PairOut {
   bool touching;
 };
 
+// The part of a touching pair's geometry that is a chain of square roots and a division, from
+// the squared centre distance and the contact distance r_i + r_j. One scalar function for the
+// sweep's vectorised loop and for single pairs, so both round alike (IEEE square root and
+// division are exact-rounded in packed and scalar form).
+inline void contact_roots(double dist2, double cut, double& delta, double& inv_dist,
+                          double& sqrt_d, double& quart_d) {
+  const double dist = std::sqrt(dist2);
+  delta = cut - dist;
+  inv_dist = 1.0 / dist;
+  sqrt_d = std::sqrt(delta);
+  quart_d = std::sqrt(sqrt_d);
+}
+
+// contact_roots over m pairs (vectorised: the arrays do not overlap).
+void contact_roots_n(int m, const double* __restrict dist2, const double* __restrict cut,
+                     double* __restrict delta, double* __restrict inv_dist,
+                     double* __restrict sqrt_d, double* __restrict quart_d) {
+  for (int e = 0; e < m; ++e)
+    contact_roots(dist2[e], cut[e], delta[e], inv_dist[e], sqrt_d[e], quart_d[e]);
+}
+
+// A touching pair's geometry.
+struct PairGeometry {
+  Vec3 n;  // unit normal from i to j
+  double delta = 0, sqrt_d = 0, quart_d = 0;
+};
+inline PairGeometry pair_geometry(const Vec3& d, double dist2, double cut) {
+  PairGeometry g;
+  double inv_dist;
+  contact_roots(dist2, cut, g.delta, inv_dist, g.sqrt_d, g.quart_d);
+  g.n = d * inv_dist;
+  return g;
+}
+
+// A pair of the sweep block being worked on (touching, or a touching cross pair), in pair order.
+struct Pending {
+  int k, i, j;
+  int cross;  // its slot in the cross-pair buffer, or -1: computed in the sweep
+  Vec3 d;     // position of j - position of i
+};
+// One thread's scratch for a sweep block: its pairs, and their geometry as arrays (so that the
+// square roots vectorise).
+struct SweepBlock {
+  std::vector<Pending> pairs;
+  std::vector<double> dist2, cut, delta, inv_dist, sqrt_d, quart_d;
+  void reserve(std::size_t n) {
+    if (pairs.size() >= n) return;
+    for (std::vector<double>* v : {&dist2, &cut, &delta, &inv_dist, &sqrt_d, &quart_d})
+      v->resize(n);
+    pairs.resize(n);
+  }
+};
+// Rows per sweep block: enough touching pairs to overlap their square roots, few enough that the
+// block's tablets stay in L1.
+constexpr int kBlock = 16;
+
 // Sweep modes: forces only (init), forces + second half kick (a call's last step), or also the
 // next step's first half kick and drift (every other step).
 enum class Sweep { kForces, kFinish, kFinishAndNext };
@@ -104,6 +160,7 @@ class DemBackend final : public Backend {
     neighbors_ = dem::NeighborList();
     max_overlap_ = 0;
     wall_coeff_.resize(n);
+    same_tablets_ = alike(model);
     size_scratch();
     barrier_.reset(1);
     rebuild(0, 1);
@@ -216,6 +273,7 @@ class DemBackend final : public Backend {
     w_.resize(model.n);
     w_.quat.swap(quat);
     wall_coeff_.resize(n);
+    same_tablets_ = alike(model);
     update_wall_coefficients(0, model.n);
     size_scratch();
     grow_pair_buffers();
@@ -297,6 +355,12 @@ class DemBackend final : public Backend {
     scratch_int_[1].resize(order_.size());
   }
 
+  static bool alike(const Model& model) {
+    for (int i = 1; i < model.n; ++i)
+      if (model.radius[i] != model.radius[0] || model.mass[i] != model.mass[0]) return false;
+    return true;
+  }
+
   void update_wall_coefficients(int first, int last) {
     for (int i = first; i < last; ++i) {
       wall_coeff_[i] = contact_coefficients(m_.tablet_wall, m_.tangential_damping, m_.radius[i],
@@ -340,20 +404,28 @@ class DemBackend final : public Backend {
 
   // After a neighbour-list build: grow the pair coefficients (with headroom, so steady runs stop
   // allocating); set_pair_coefficients fills in pairs [first, last).
+  // When all tablets are alike (same radius and mass) every pair has the same coefficients: one
+  // record serves them all (pair_coeff(k)), which keeps ~50 bytes per pair out of the cache.
   void grow_pair_buffers() {
-    const std::size_t pairs = static_cast<std::size_t>(neighbors_.pair_count());
+    const std::size_t pairs =
+        same_tablets_ ? 1 : static_cast<std::size_t>(neighbors_.pair_count());
     if (pair_coeff_.size() < pairs) pair_coeff_.resize(pairs + pairs / 4);
   }
   void set_pair_coefficients(const Model& model, int first, int last) {
-    for (int k = first; k < last; ++k) {
-      const int i = neighbors_.first_of(k);
-      const int j = neighbors_.partner(k);
-      const double ri = model.radius[i], rj = model.radius[j];
-      const double mi = model.mass[i], mj = model.mass[j];
-      pair_coeff_[k] = contact_coefficients(model.tablet_tablet, model.tangential_damping,
-                                            ri * rj / (ri + rj), mi * mj / (mi + mj));
-      pair_coeff_[k].inv_r_min = 1.0 / std::min(ri, rj);
+    if (same_tablets_) {
+      if (first == 0 && model.n > 0) set_pair_coefficient(model, 0, 0, 0);
+      return;
     }
+    for (int k = first; k < last; ++k)
+      set_pair_coefficient(model, k, neighbors_.first_of(k), neighbors_.partner(k));
+  }
+  const ContactCoefficients& pair_coeff(int k) const { return pair_coeff_[same_tablets_ ? 0 : k]; }
+  void set_pair_coefficient(const Model& model, int k, int i, int j) {
+    const double ri = model.radius[i], rj = model.radius[j];
+    const double mi = model.mass[i], mj = model.mass[j];
+    pair_coeff_[k] = contact_coefficients(model.tablet_tablet, model.tangential_damping,
+                                          ri * rj / (ri + rj), mi * mj / (mi + mj));
+    pair_coeff_[k].inv_r_min = 1.0 / std::min(ri, rj);
   }
 
   // Half a step of the last forces and torques on tablet i's velocity and spin.
@@ -424,34 +496,37 @@ class DemBackend final : public Backend {
     q[0] = nw * inv; q[1] = nx * inv; q[2] = ny * inv; q[3] = nz * inv;
   }
 
-  // Pair k = (i, j): the force on i and the couple n x F_t; false (history zeroed) when the two
-  // do not touch. Notes the overlap ratio and an excessive overlap in flags.
-  bool pair_contact(const Model& model, const State& s, int k, int i, int j, Vec3& force,
-                    Vec3& couple, ThreadFlags& flags) {
-    double* hist = neighbors_.history(k);
+  // The force on i and the couple n x F_t of touching pair k = (i, j) with geometry g; notes
+  // the overlap ratio and an excessive overlap in flags.
+  void pair_response(const Model& model, const State& s, int k, int i, int j,
+                     const PairGeometry& g, Vec3& force, Vec3& couple, ThreadFlags& flags) {
     const double ri = model.radius[i], rj = model.radius[j];
-    const Vec3 d = s.position(j) - s.position(i);
-    const double dist2 = dot(d, d), cut = ri + rj;
-    if (dist2 >= cut * cut) {
-      hist[0] = hist[1] = hist[2] = 0;
-      return false;
-    }
-    const double dist = std::sqrt(dist2);
-    const double delta = cut - dist;
-    const Vec3 n = d / dist;  // from i to j
     const Vec3 wi = Vec3::load(&s.omega[3 * i]), wj = Vec3::load(&s.omega[3 * j]);
-    const Vec3 vr = s.velocity(i) - s.velocity(j) + cross(wi * ri + wj * rj, n);
-    const ContactCoefficients& coeff = pair_coeff_[k];
-    const ContactForce cf =
-        hertz_mindlin(coeff, model.slip_direction, delta, n, vr, model.dt, hist);
+    const Vec3 vr = s.velocity(i) - s.velocity(j) + cross(wi * ri + wj * rj, g.n);
+    const ContactCoefficients& coeff = pair_coeff(k);
+    const ContactForce cf = hertz_mindlin(coeff, model.slip_direction, g.delta, g.sqrt_d,
+                                          g.quart_d, g.n, vr, model.dt, neighbors_.history(k));
     force = cf.force;
-    couple = cross(n, cf.tangent);
-    const double ratio = delta * coeff.inv_r_min;
+    couple = cross(g.n, cf.tangent);
+    const double ratio = g.delta * coeff.inv_r_min;
     flags.max_overlap = std::max(flags.max_overlap, ratio);
     if (ratio > model.max_overlap) {
       const Failure f{1, i, j, ratio, failure_key(i, k)};
       if (f.key < flags.failure.key) flags.failure = f;
     }
+  }
+
+  // Pair k = (i, j) whole: false (history zeroed) when the two do not touch.
+  bool pair_contact(const Model& model, const State& s, int k, int i, int j, Vec3& force,
+                    Vec3& couple, ThreadFlags& flags) {
+    const Vec3 d = s.position(j) - s.position(i);
+    const double dist2 = dot(d, d), cut = model.radius[i] + model.radius[j];
+    if (dist2 >= cut * cut) {
+      double* hist = neighbors_.history(k);
+      hist[0] = hist[1] = hist[2] = 0;
+      return false;
+    }
+    pair_response(model, s, k, i, j, pair_geometry(d, dist2, cut), force, couple, flags);
     return true;
   }
 
@@ -467,55 +542,99 @@ class DemBackend final : public Backend {
   }
 
   // Thread t's sweep over its tablets [part_[t], part_[t + 1]) (see the top of the file): the
-  // cross pairs it is partner of, then row by row the pairs (the own cross pairs from their
-  // buffer), the walls and, per mode, the integration. force_ and torque_ are zero on entry
-  // (kick_drift zeroed them) and hold each tablet's total on exit.
+  // cross pairs it is partner of, then block by block of kBlock rows: (1) the distances of the
+  // rows' pairs, keeping the touching ones and the cross pairs in pair order, (2) the square roots
+  // of all touching pairs (independent, so they overlap in the core instead of each pair waiting
+  // for its own chain), (3) the forces in pair order, added to the owner and subtracted from the
+  // partner (the own cross pairs from their buffer), (4) each tablet's walls and, per mode, its
+  // integration. force_ and torque_ are zero on entry (kick_drift zeroed them) and hold each
+  // tablet's total on exit.
   void sweep(const Model& model, State& s, int t, Sweep mode, ThreadFlags& flags) {
     const int first = part_[t], last = part_[t + 1];
     for (int c = 0; c < cross_begin_[t]; ++c) {
       const PairOut& out = cross_out_[c];
       const int j = neighbors_.partner(cross_[c]);
       if (!out.touching || j < first || j >= last) continue;
-      double* fj = &force_[3 * j];
-      double* tj = &torque_[3 * j];
-      const double rj = model.radius[j];
-      for (int d = 0; d < 3; ++d) {
-        fj[d] -= out.force[d];
-        tj[d] += out.couple[d] * rj;
-      }
+      subtract_from_partner(model, j, Vec3::load(out.force), Vec3::load(out.couple));
     }
+    SweepBlock& blk = blocks_[t];
+    Pending* pending = blk.pairs.data();
+    double* dist2s = blk.dist2.data();
+    double* cuts = blk.cut.data();
     int next_cross = cross_begin_[t];
-    for (int i = first; i < last; ++i) {
-      const double ri = model.radius[i];
-      Vec3 fi = Vec3::load(&force_[3 * i]), ti = Vec3::load(&torque_[3 * i]);
-      for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k) {
-        const int j = neighbors_.partner(k);
-        if (j >= last) {  // a cross pair, computed before the barrier
-          const PairOut& out = cross_out_[next_cross++];
-          if (out.touching) {
-            fi += Vec3::load(out.force);
-            ti += Vec3::load(out.couple) * ri;
+    for (int b0 = first; b0 < last; b0 += kBlock) {
+      const int b1 = std::min(last, b0 + kBlock);
+      int m = 0;
+      for (int i = b0; i < b1; ++i) {
+        const Vec3 xi = s.position(i);
+        const double ri = model.radius[i];
+        for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k) {
+          const int j = neighbors_.partner(k);
+          if (j >= last) {  // a cross pair, computed before the barrier
+            const int c = next_cross++;
+            if (cross_out_[c].touching) {
+              pending[m] = {k, i, j, c, {}};
+              dist2s[m] = 1, cuts[m] = 2;  // unused, harmless roots
+              ++m;
+            }
+            continue;
           }
-          continue;
+          const Vec3 d = s.position(j) - xi;
+          const double dist2 = dot(d, d), cut = ri + model.radius[j];
+          if (dist2 >= cut * cut) {
+            double* hist = neighbors_.history(k);
+            hist[0] = hist[1] = hist[2] = 0;
+            continue;
+          }
+          pending[m] = {k, i, j, -1, d};
+          dist2s[m] = dist2, cuts[m] = cut;
+          ++m;
         }
-        Vec3 f, couple;
-        if (!pair_contact(model, s, k, i, j, f, couple, flags)) continue;
-        fi += f;
-        ti += couple * ri;
-        double* fj = &force_[3 * j];
-        double* tj = &torque_[3 * j];
-        const double rj = model.radius[j];
-        fj[0] -= f.x; fj[1] -= f.y; fj[2] -= f.z;
-        tj[0] += couple.x * rj; tj[1] += couple.y * rj; tj[2] += couple.z * rj;
       }
-      double wall_worst = 0;
-      add_walls(model, s, i, fi, ti, wall_worst);
-      fi.store(&force_[3 * i]);
-      ti.store(&torque_[3 * i]);
-      if (mode == Sweep::kForces) continue;
-      finish_tablet(model, s, i, wall_worst, flags);
-      if (mode == Sweep::kFinishAndNext) kick_drift(model, s, i, flags);
+      double* deltas = blk.delta.data();
+      double* inv_dists = blk.inv_dist.data();
+      double* sqrt_ds = blk.sqrt_d.data();
+      double* quart_ds = blk.quart_d.data();
+      contact_roots_n(m, dist2s, cuts, deltas, inv_dists, sqrt_ds, quart_ds);
+      for (int e = 0; e < m; ++e) {
+        const Pending& p = pending[e];
+        Vec3 f, couple;
+        if (p.cross >= 0) {
+          f = Vec3::load(cross_out_[p.cross].force);
+          couple = Vec3::load(cross_out_[p.cross].couple);
+        } else {
+          PairGeometry g;
+          g.n = p.d * inv_dists[e];
+          g.delta = deltas[e], g.sqrt_d = sqrt_ds[e], g.quart_d = quart_ds[e];
+          pair_response(model, s, p.k, p.i, p.j, g, f, couple, flags);
+          subtract_from_partner(model, p.j, f, couple);
+        }
+        double* fi = &force_[3 * p.i];
+        double* ti = &torque_[3 * p.i];
+        const double ri = model.radius[p.i];
+        fi[0] += f.x; fi[1] += f.y; fi[2] += f.z;
+        ti[0] += couple.x * ri; ti[1] += couple.y * ri; ti[2] += couple.z * ri;
+      }
+      for (int i = b0; i < b1; ++i) {
+        Vec3 fi = Vec3::load(&force_[3 * i]), ti = Vec3::load(&torque_[3 * i]);
+        double wall_worst = 0;
+        add_walls(model, s, i, fi, ti, wall_worst);
+        fi.store(&force_[3 * i]);
+        ti.store(&torque_[3 * i]);
+        if (mode == Sweep::kForces) continue;
+        finish_tablet(model, s, i, wall_worst, flags);
+        if (mode == Sweep::kFinishAndNext) kick_drift(model, s, i, flags);
+      }
     }
+  }
+
+  // Newton's third law: -force on partner j, and the couple with the same sign, times R_j.
+  void subtract_from_partner(const Model& model, int j, const Vec3& force, const Vec3& couple) {
+    double* fj = &force_[3 * j];
+    double* tj = &torque_[3 * j];
+    const double rj = model.radius[j];
+    fj[0] -= force.x; fj[1] -= force.y; fj[2] -= force.z;
+    tj[0] += couple.x * rj; tj[1] += couple.y * rj; tj[2] += couple.z * rj;
   }
 
   // The split of the tablets between `threads` threads (part_) and the cross pairs it makes
@@ -543,6 +662,17 @@ class DemBackend final : public Backend {
     }
     cross_begin_[threads] = static_cast<int>(cross_.size());
     if (cross_out_.size() < cross_.size()) cross_out_.resize(cross_.size() + cross_.size() / 4);
+    // Each sweep block's pairs fit its thread's pending buffer.
+    if (static_cast<int>(blocks_.size()) < threads) blocks_.resize(threads);
+    for (int r = 0; r < threads; ++r) {
+      std::size_t most = 0;
+      for (int b0 = part_[r]; b0 < part_[r + 1]; b0 += kBlock) {
+        const int b1 = std::min(part_[r + 1], b0 + kBlock);
+        most = std::max(most, static_cast<std::size_t>(neighbors_.pair_end(b1 - 1) -
+                                                       neighbors_.pair_begin(b0)));
+      }
+      blocks_[r].reserve(most + most / 4);
+    }
   }
 
   // One tablet against one wall: n points from the tablet into the wall, vw = wall velocity at
@@ -639,7 +769,9 @@ class DemBackend final : public Backend {
   std::vector<int> cross_;                // cross pairs (pair indices, increasing), by thread
   std::vector<int> cross_begin_;          // thread t's own cross pairs start at cross_begin_[t]
   std::vector<PairOut> cross_out_;        // (cross pairs)
-  std::vector<ContactCoefficients> pair_coeff_;  // (pairs)
+  std::vector<SweepBlock> blocks_;        // per thread: one sweep block's pairs
+  std::vector<ContactCoefficients> pair_coeff_;  // (pairs, or 1 when same_tablets_)
+  bool same_tablets_ = false;             // all tablets have the same radius and mass
   std::vector<ContactCoefficients> wall_coeff_;  // tablet-wall, per tablet (n)
   std::vector<double> wall_history_;      // tangential spring per tablet and wall (n x walls x 3)
   int n_walls_ = 0;
