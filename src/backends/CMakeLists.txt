@@ -1,5 +1,9 @@
 add_library(drumsim_dem dem/dem_backend.cpp dem/neighbor_list.cpp)
 target_link_libraries(drumsim_dem PUBLIC drumsim_core PRIVATE OpenMP::OpenMP_CXX)
+# The contact kernel computes both outcomes of the Coulomb test and selects one; GCC vectorises
+# that only when it may assume floating-point operations do not trap (we never enable FP traps;
+# values are unchanged).
+target_compile_options(drumsim_dem PRIVATE -fno-trapping-math)
 
 if(DRUMSIM_BULLET AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bullet/CMakeLists.txt)
   add_subdirectory(bullet)

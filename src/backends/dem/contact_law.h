@@ -14,6 +14,11 @@
 
 namespace drumsim::dem {
 
+// a when c, else b, per component (a blend once vectorised).
+inline Vec3 select(bool c, const Vec3& a, const Vec3& b) {
+  return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z};
+}
+
 struct ContactForce {
   Vec3 force;     // total force on body i [N]
   Vec3 tangent;   // tangential part of force on i [N] (for torques)
@@ -70,19 +75,18 @@ inline ContactForce hertz_mindlin(const ContactCoefficients& k, SlipDirection sl
   Vec3 ft = -(s * kt) - vs * eta_t;
 
   // Coulomb limit, paper eq. 9-11: slide along the spring (continuous) or the slip velocity.
+  // Written without branches (both outcomes computed, one selected) so that a loop over many
+  // contacts vectorises; the selected outcome is rounded exactly as the branchy form would.
   const double ft_max = k.mu * fn;
   const double ft_mag2 = dot(ft, ft);
-  if (ft_mag2 > ft_max * ft_max) {
-    Vec3 dir = slip == SlipDirection::kVelocity ? vs : s;
-    double dir_mag = norm(dir);
-    if (dir_mag == 0) {
-      dir = ft * -1.0;
-      dir_mag = std::sqrt(ft_mag2);
-    }
-    const Vec3 t = dir / dir_mag;
-    ft = t * -ft_max;
-    s = t * (ft_max / kt);
-  }
+  const bool slide = ft_mag2 > ft_max * ft_max;
+  const Vec3 slip_dir = select(slip == SlipDirection::kVelocity, vs, s);
+  const double slip_mag2 = dot(slip_dir, slip_dir);
+  const bool no_dir = slip_mag2 == 0;  // then slide against the force itself
+  const Vec3 dir = select(no_dir, -ft, slip_dir);
+  const Vec3 t = dir / std::sqrt(no_dir ? ft_mag2 : slip_mag2);
+  s = select(slide, t * (ft_max / kt), s);
+  ft = select(slide, t * -ft_max, ft);
   s.store(hist);
   return {n * -fn + ft, ft};
 }

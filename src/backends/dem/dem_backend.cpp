@@ -73,60 +73,89 @@ struct alignas(64) PairOut {
   bool touching;
 };
 
-// The part of a touching pair's geometry that is a chain of square roots and a division, from
-// the squared centre distance and the contact distance r_i + r_j. One scalar function for the
-// sweep's vectorised loop and for single pairs, so both round alike (IEEE square root and
-// division are exact-rounded in packed and scalar form).
-inline void contact_roots(double dist2, double cut, double& delta, double& inv_dist,
-                          double& sqrt_d, double& quart_d) {
-  const double dist = std::sqrt(dist2);
-  delta = cut - dist;
-  inv_dist = 1.0 / dist;
-  sqrt_d = std::sqrt(delta);
-  quart_d = std::sqrt(sqrt_d);
-}
-
-// contact_roots over m pairs (vectorised: the arrays do not overlap).
-void contact_roots_n(int m, const double* __restrict dist2, const double* __restrict cut,
-                     double* __restrict delta, double* __restrict inv_dist,
-                     double* __restrict sqrt_d, double* __restrict quart_d) {
-  for (int e = 0; e < m; ++e)
-    contact_roots(dist2[e], cut[e], delta[e], inv_dist[e], sqrt_d[e], quart_d[e]);
-}
-
-// A touching pair's geometry.
-struct PairGeometry {
-  Vec3 n;  // unit normal from i to j
-  double delta = 0, sqrt_d = 0, quart_d = 0;
-};
-inline PairGeometry pair_geometry(const Vec3& d, double dist2, double cut) {
-  PairGeometry g;
-  double inv_dist;
-  contact_roots(dist2, cut, g.delta, inv_dist, g.sqrt_d, g.quart_d);
-  g.n = d * inv_dist;
-  return g;
-}
-
-// A pair of the sweep block being worked on (touching, or a touching cross pair), in pair order.
+// Touching pairs in structure-of-arrays form for the vectorised contact kernel (contact_batch),
+// and the pairs of a sweep in pair order (pending: computed here, or a cross pair). Fixed
+// capacity, so the compiler knows the arrays do not overlap; one per thread.
+constexpr int kBatch = 32;
 struct Pending {
   int k, i, j;
-  int cross;  // its slot in the cross-pair buffer, or -1: computed in the sweep
-  Vec3 d;     // position of j - position of i
+  int slot;   // its slot in the batch, or -1: a cross pair computed before the barrier
+  int cross;  // its slot in the cross-pair buffer (cross pairs)
 };
-// One thread's scratch for a sweep block: its pairs, and their geometry as arrays (so that the
-// square roots vectorise).
-struct SweepBlock {
-  std::vector<Pending> pairs;
-  std::vector<double> dist2, cut, delta, inv_dist, sqrt_d, quart_d;
-  void reserve(std::size_t n) {
-    if (pairs.size() >= n) return;
-    for (std::vector<double>* v : {&dist2, &cut, &delta, &inv_dist, &sqrt_d, &quart_d})
-      v->resize(n);
-    pairs.resize(n);
+struct ContactBatch {
+  // In: offset d = x_j - x_i, |d|^2, r_i + r_j; v_i - v_j; w_i r_i + w_j r_j; the spring (also
+  // out); the coefficients. Out: force on i, couple n x F_t, overlap / min radius. Each array is
+  // its own allocation: GCC does not vectorise stores into arrays that share one object.
+  enum Field {
+    kDx, kDy, kDz, kDist2, kCut, kVx, kVy, kVz, kWx, kWy, kWz, kSx, kSy, kSz,
+    kKn, kEtaN0, kKt0, kEtaT0, kMu, kInvRMin, kFx, kFy, kFz, kCx, kCy, kCz, kRatio, kFields
+  };
+  std::vector<double> field[kFields];
+  double* at(Field f) { return field[f].data(); }
+  ContactBatch() {
+    for (std::vector<double>& v : field) v.assign(kBatch, 0.0);
   }
+  int m = 0;  // slots in use
+  Pending pending[2 * kBatch];
+  int np = 0;  // pending entries
+  bool full() const { return m == kBatch || np == 2 * kBatch; }
 };
-// Rows per sweep block: enough touching pairs to overlap their square roots, few enough that the
-// block's tablets stay in L1.
+
+// Hertz-Mindlin for the batch's m pairs: the scalar contact law per slot, which the compiler
+// turns into packed arithmetic across slots (no branches, no calls, non-overlapping arrays).
+// Packed and scalar IEEE arithmetic round alike, so a pair gets the same bits in any slot.
+__attribute__((target_clones("avx512f", "avx2", "default")))
+void contact_batch(ContactBatch& b, double dt, SlipDirection slip) {
+  const int m = b.m;
+  const double* __restrict dx = b.at(ContactBatch::kDx);
+  const double* __restrict dy = b.at(ContactBatch::kDy);
+  const double* __restrict dz = b.at(ContactBatch::kDz);
+  const double* __restrict dist2 = b.at(ContactBatch::kDist2);
+  const double* __restrict cut = b.at(ContactBatch::kCut);
+  const double* __restrict vx = b.at(ContactBatch::kVx);
+  const double* __restrict vy = b.at(ContactBatch::kVy);
+  const double* __restrict vz = b.at(ContactBatch::kVz);
+  const double* __restrict wx = b.at(ContactBatch::kWx);
+  const double* __restrict wy = b.at(ContactBatch::kWy);
+  const double* __restrict wz = b.at(ContactBatch::kWz);
+  const double* __restrict kn = b.at(ContactBatch::kKn);
+  const double* __restrict eta_n0 = b.at(ContactBatch::kEtaN0);
+  const double* __restrict kt0 = b.at(ContactBatch::kKt0);
+  const double* __restrict eta_t0 = b.at(ContactBatch::kEtaT0);
+  const double* __restrict mu = b.at(ContactBatch::kMu);
+  const double* __restrict inv_r_min = b.at(ContactBatch::kInvRMin);
+  double* __restrict sx = b.at(ContactBatch::kSx);
+  double* __restrict sy = b.at(ContactBatch::kSy);
+  double* __restrict sz = b.at(ContactBatch::kSz);
+  double* __restrict fx = b.at(ContactBatch::kFx);
+  double* __restrict fy = b.at(ContactBatch::kFy);
+  double* __restrict fz = b.at(ContactBatch::kFz);
+  double* __restrict cx = b.at(ContactBatch::kCx);
+  double* __restrict cy = b.at(ContactBatch::kCy);
+  double* __restrict cz = b.at(ContactBatch::kCz);
+  double* __restrict ratio = b.at(ContactBatch::kRatio);
+#pragma GCC ivdep
+  for (int e = 0; e < m; ++e) {
+    const double dist = std::sqrt(dist2[e]);
+    const double delta = cut[e] - dist;
+    const Vec3 n = Vec3{dx[e], dy[e], dz[e]} / dist;  // from i to j
+    const double sqrt_d = std::sqrt(delta);
+    const Vec3 vr = Vec3{vx[e], vy[e], vz[e]} + cross(Vec3{wx[e], wy[e], wz[e]}, n);
+    ContactCoefficients c;
+    c.kn = kn[e], c.eta_n0 = eta_n0[e], c.kt0 = kt0[e], c.eta_t0 = eta_t0[e], c.mu = mu[e];
+    double hist[3] = {sx[e], sy[e], sz[e]};
+    const ContactForce cf =
+        hertz_mindlin(c, slip, delta, sqrt_d, std::sqrt(sqrt_d), n, vr, dt, hist);
+    const Vec3 couple = cross(n, cf.tangent);
+    sx[e] = hist[0], sy[e] = hist[1], sz[e] = hist[2];
+    fx[e] = cf.force.x, fy[e] = cf.force.y, fz[e] = cf.force.z;
+    cx[e] = couple.x, cy[e] = couple.y, cz[e] = couple.z;
+    ratio[e] = delta * inv_r_min[e];
+  }
+}
+
+// Rows per sweep block: the block's pairs are computed (in batches) before its tablets are
+// integrated; small enough that the block's tablets stay in L1.
 constexpr int kBlock = 16;
 
 // Sweep modes: forces only (init), forces + second half kick (a call's last step), or also the
@@ -214,7 +243,7 @@ class DemBackend final : public Backend {
           rebuild(tid, threads);
         }
         const auto [c0, c1] = chunk(static_cast<int>(cross_.size()), tid, threads);
-        for (int c = c0; c < c1; ++c) cross_pair(model, s, c, mine);
+        cross_pairs(model, s, tid, c0, c1, mine);
         barrier_.wait();
         sweep(model, s, tid, it + 1 == n_steps ? Sweep::kFinish : Sweep::kFinishAndNext, mine);
         barrier_.wait();
@@ -496,57 +525,81 @@ class DemBackend final : public Backend {
     q[0] = nw * inv; q[1] = nx * inv; q[2] = ny * inv; q[3] = nz * inv;
   }
 
-  // The force on i and the couple n x F_t of touching pair k = (i, j) with geometry g; notes
-  // the overlap ratio and an excessive overlap in flags.
-  void pair_response(const Model& model, const State& s, int k, int i, int j,
-                     const PairGeometry& g, Vec3& force, Vec3& couple, ThreadFlags& flags) {
-    const double ri = model.radius[i], rj = model.radius[j];
-    const Vec3 wi = Vec3::load(&s.omega[3 * i]), wj = Vec3::load(&s.omega[3 * j]);
-    const Vec3 vr = s.velocity(i) - s.velocity(j) + cross(wi * ri + wj * rj, g.n);
-    const ContactCoefficients& coeff = pair_coeff(k);
-    const ContactForce cf = hertz_mindlin(coeff, model.slip_direction, g.delta, g.sqrt_d,
-                                          g.quart_d, g.n, vr, model.dt, neighbors_.history(k));
-    force = cf.force;
-    couple = cross(g.n, cf.tangent);
-    const double ratio = g.delta * coeff.inv_r_min;
-    flags.max_overlap = std::max(flags.max_overlap, ratio);
-    if (ratio > model.max_overlap) {
-      const Failure f{1, i, j, ratio, failure_key(i, k)};
-      if (f.key < flags.failure.key) flags.failure = f;
-    }
-  }
-
-  // Pair k = (i, j) whole: false (history zeroed) when the two do not touch.
-  bool pair_contact(const Model& model, const State& s, int k, int i, int j, Vec3& force,
-                    Vec3& couple, ThreadFlags& flags) {
+  // Pair k = (i, j) into thread t's batch when the two touch (else its spring is zeroed and false
+  // is returned); cross = its cross-pair slot, or -1.
+  bool gather_pair(const Model& model, const State& s, int k, int i, int j, int cross,
+                   ContactBatch& b) {
     const Vec3 d = s.position(j) - s.position(i);
     const double dist2 = dot(d, d), cut = model.radius[i] + model.radius[j];
+    double* hist = neighbors_.history(k);
     if (dist2 >= cut * cut) {
-      double* hist = neighbors_.history(k);
       hist[0] = hist[1] = hist[2] = 0;
       return false;
     }
-    pair_response(model, s, k, i, j, pair_geometry(d, dist2, cut), force, couple, flags);
+    const int e = b.m++;
+    b.pending[b.np++] = {k, i, j, e, cross};
+    const double ri = model.radius[i], rj = model.radius[j];
+    const Vec3 v = s.velocity(i) - s.velocity(j);
+    const Vec3 w = Vec3::load(&s.omega[3 * i]) * ri + Vec3::load(&s.omega[3 * j]) * rj;
+    const ContactCoefficients& c = pair_coeff(k);
+    const double in[] = {d.x, d.y, d.z, dist2, cut, v.x, v.y, v.z, w.x, w.y, w.z, hist[0], hist[1],
+                         hist[2], c.kn, c.eta_n0, c.kt0, c.eta_t0, c.mu, c.inv_r_min};
+    static_assert(std::size(in) == ContactBatch::kFx, "the inputs come first, in Field order");
+    for (int f = 0; f < ContactBatch::kFx; ++f) b.field[f][e] = in[f];
     return true;
   }
 
-  // Cross pair c into its buffer slot (any thread may compute any cross pair).
-  void cross_pair(const Model& model, const State& s, int c, ThreadFlags& flags) {
-    const int k = cross_[c];
-    PairOut& out = cross_out_[c];
-    Vec3 f, couple;
-    out.touching =
-        pair_contact(model, s, k, neighbors_.first_of(k), neighbors_.partner(k), f, couple, flags);
-    f.store(out.force);
-    couple.store(out.couple);
+  // Runs the batch; for each pending pair in order: its new spring, overlap check, and force and
+  // couple (a cross pair's from its buffer), handed to use(pending, force, couple). Empties it.
+  template <class Use>
+  void flush(const Model& model, ContactBatch& b, ThreadFlags& flags, Use use) {
+    contact_batch(b, model.dt, model.slip_direction);
+    for (int p = 0; p < b.np; ++p) {
+      const Pending& q = b.pending[p];
+      const int e = q.slot;
+      if (e < 0) {
+        use(q, Vec3::load(cross_out_[q.cross].force), Vec3::load(cross_out_[q.cross].couple));
+        continue;
+      }
+      double* hist = neighbors_.history(q.k);
+      using F = ContactBatch::Field;
+      const auto out = [&b, e](F f) { return b.field[f][e]; };
+      hist[0] = out(F::kSx), hist[1] = out(F::kSy), hist[2] = out(F::kSz);
+      const double ratio = out(F::kRatio);
+      flags.max_overlap = std::max(flags.max_overlap, ratio);
+      if (ratio > model.max_overlap) {
+        const Failure f{1, q.i, q.j, ratio, failure_key(q.i, q.k)};
+        if (f.key < flags.failure.key) flags.failure = f;
+      }
+      use(q, Vec3{out(F::kFx), out(F::kFy), out(F::kFz)},
+          Vec3{out(F::kCx), out(F::kCy), out(F::kCz)});
+    }
+    b.m = b.np = 0;
+  }
+
+  // Cross pairs [c0, c1) into their buffer slots (any thread may compute any cross pair).
+  void cross_pairs(const Model& model, const State& s, int t, int c0, int c1,
+                   ThreadFlags& flags) {
+    ContactBatch& b = batches_[t];
+    auto store = [this](const Pending& q, const Vec3& f, const Vec3& couple) {
+      PairOut& out = cross_out_[q.cross];
+      f.store(out.force);
+      couple.store(out.couple);
+      out.touching = true;
+    };
+    for (int c = c0; c < c1; ++c) {
+      const int k = cross_[c];
+      cross_out_[c].touching = false;
+      gather_pair(model, s, k, neighbors_.first_of(k), neighbors_.partner(k), c, b);
+      if (b.full()) flush(model, b, flags, store);
+    }
+    flush(model, b, flags, store);
   }
 
   // Thread t's sweep over its tablets [part_[t], part_[t + 1]) (see the top of the file): the
-  // cross pairs it is partner of, then block by block of kBlock rows: (1) the distances of the
-  // rows' pairs, keeping the touching ones and the cross pairs in pair order, (2) the square roots
-  // of all touching pairs (independent, so they overlap in the core instead of each pair waiting
-  // for its own chain), (3) the forces in pair order, added to the owner and subtracted from the
-  // partner (the own cross pairs from their buffer), (4) each tablet's walls and, per mode, its
+  // cross pairs it is partner of; then block by block of kBlock rows: the rows' touching pairs
+  // and own cross pairs in pair order, in batches through the vectorised kernel, each force added
+  // to the owner and subtracted from the partner; then each tablet's walls and, per mode, its
   // integration. force_ and torque_ are zero on entry (kick_drift zeroed them) and hold each
   // tablet's total on exit.
   void sweep(const Model& model, State& s, int t, Sweep mode, ThreadFlags& flags) {
@@ -557,64 +610,31 @@ class DemBackend final : public Backend {
       if (!out.touching || j < first || j >= last) continue;
       subtract_from_partner(model, j, Vec3::load(out.force), Vec3::load(out.couple));
     }
-    SweepBlock& blk = blocks_[t];
-    Pending* pending = blk.pairs.data();
-    double* dist2s = blk.dist2.data();
-    double* cuts = blk.cut.data();
+    ContactBatch& b = batches_[t];
+    auto accumulate = [this, &model](const Pending& q, const Vec3& f, const Vec3& couple) {
+      if (q.slot >= 0) subtract_from_partner(model, q.j, f, couple);
+      double* fi = &force_[3 * q.i];
+      double* ti = &torque_[3 * q.i];
+      const double ri = model.radius[q.i];
+      fi[0] += f.x; fi[1] += f.y; fi[2] += f.z;
+      ti[0] += couple.x * ri; ti[1] += couple.y * ri; ti[2] += couple.z * ri;
+    };
     int next_cross = cross_begin_[t];
     for (int b0 = first; b0 < last; b0 += kBlock) {
       const int b1 = std::min(last, b0 + kBlock);
-      int m = 0;
       for (int i = b0; i < b1; ++i) {
-        const Vec3 xi = s.position(i);
-        const double ri = model.radius[i];
         for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k) {
           const int j = neighbors_.partner(k);
           if (j >= last) {  // a cross pair, computed before the barrier
             const int c = next_cross++;
-            if (cross_out_[c].touching) {
-              pending[m] = {k, i, j, c, {}};
-              dist2s[m] = 1, cuts[m] = 2;  // unused, harmless roots
-              ++m;
-            }
-            continue;
+            if (cross_out_[c].touching) b.pending[b.np++] = {k, i, j, -1, c};
+          } else {
+            gather_pair(model, s, k, i, j, -1, b);
           }
-          const Vec3 d = s.position(j) - xi;
-          const double dist2 = dot(d, d), cut = ri + model.radius[j];
-          if (dist2 >= cut * cut) {
-            double* hist = neighbors_.history(k);
-            hist[0] = hist[1] = hist[2] = 0;
-            continue;
-          }
-          pending[m] = {k, i, j, -1, d};
-          dist2s[m] = dist2, cuts[m] = cut;
-          ++m;
+          if (b.full()) flush(model, b, flags, accumulate);
         }
       }
-      double* deltas = blk.delta.data();
-      double* inv_dists = blk.inv_dist.data();
-      double* sqrt_ds = blk.sqrt_d.data();
-      double* quart_ds = blk.quart_d.data();
-      contact_roots_n(m, dist2s, cuts, deltas, inv_dists, sqrt_ds, quart_ds);
-      for (int e = 0; e < m; ++e) {
-        const Pending& p = pending[e];
-        Vec3 f, couple;
-        if (p.cross >= 0) {
-          f = Vec3::load(cross_out_[p.cross].force);
-          couple = Vec3::load(cross_out_[p.cross].couple);
-        } else {
-          PairGeometry g;
-          g.n = p.d * inv_dists[e];
-          g.delta = deltas[e], g.sqrt_d = sqrt_ds[e], g.quart_d = quart_ds[e];
-          pair_response(model, s, p.k, p.i, p.j, g, f, couple, flags);
-          subtract_from_partner(model, p.j, f, couple);
-        }
-        double* fi = &force_[3 * p.i];
-        double* ti = &torque_[3 * p.i];
-        const double ri = model.radius[p.i];
-        fi[0] += f.x; fi[1] += f.y; fi[2] += f.z;
-        ti[0] += couple.x * ri; ti[1] += couple.y * ri; ti[2] += couple.z * ri;
-      }
+      flush(model, b, flags, accumulate);
       for (int i = b0; i < b1; ++i) {
         Vec3 fi = Vec3::load(&force_[3 * i]), ti = Vec3::load(&torque_[3 * i]);
         double wall_worst = 0;
@@ -662,17 +682,7 @@ class DemBackend final : public Backend {
     }
     cross_begin_[threads] = static_cast<int>(cross_.size());
     if (cross_out_.size() < cross_.size()) cross_out_.resize(cross_.size() + cross_.size() / 4);
-    // Each sweep block's pairs fit its thread's pending buffer.
-    if (static_cast<int>(blocks_.size()) < threads) blocks_.resize(threads);
-    for (int r = 0; r < threads; ++r) {
-      std::size_t most = 0;
-      for (int b0 = part_[r]; b0 < part_[r + 1]; b0 += kBlock) {
-        const int b1 = std::min(part_[r + 1], b0 + kBlock);
-        most = std::max(most, static_cast<std::size_t>(neighbors_.pair_end(b1 - 1) -
-                                                       neighbors_.pair_begin(b0)));
-      }
-      blocks_[r].reserve(most + most / 4);
-    }
+    if (static_cast<int>(batches_.size()) < threads) batches_.resize(threads);
   }
 
   // One tablet against one wall: n points from the tablet into the wall, vw = wall velocity at
@@ -769,7 +779,7 @@ class DemBackend final : public Backend {
   std::vector<int> cross_;                // cross pairs (pair indices, increasing), by thread
   std::vector<int> cross_begin_;          // thread t's own cross pairs start at cross_begin_[t]
   std::vector<PairOut> cross_out_;        // (cross pairs)
-  std::vector<SweepBlock> blocks_;        // per thread: one sweep block's pairs
+  std::vector<ContactBatch> batches_;     // per thread
   std::vector<ContactCoefficients> pair_coeff_;  // (pairs, or 1 when same_tablets_)
   bool same_tablets_ = false;             // all tablets have the same radius and mass
   std::vector<ContactCoefficients> wall_coeff_;  // tablet-wall, per tablet (n)
