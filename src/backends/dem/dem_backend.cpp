@@ -26,6 +26,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -168,7 +169,13 @@ struct alignas(64) ThreadFlags {
   Failure failure;
   double max_overlap = 0;
   bool rebuild = false;
+  double busy = 0;  // seconds spent on pairs and tablets since the last partition (not waiting)
 };
+
+inline double seconds_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
 
 class DemBackend final : public Backend {
  public:
@@ -243,9 +250,13 @@ class DemBackend final : public Backend {
           rebuild(tid, threads);
         }
         const auto [c0, c1] = chunk(static_cast<int>(cross_.size()), tid, threads);
+        const double t0 = seconds_now();
         cross_pairs(model, s, tid, c0, c1, mine);
+        const double t1 = seconds_now();
         barrier_.wait();
+        const double t2 = seconds_now();
         sweep(model, s, tid, it + 1 == n_steps ? Sweep::kFinish : Sweep::kFinishAndNext, mine);
+        mine.busy += (t1 - t0) + (seconds_now() - t2);
         barrier_.wait();
         bool any_failure = false;
         for (const ThreadFlags& t : flags_) any_failure = any_failure || t.failure.kind != 0;
@@ -658,19 +669,53 @@ class DemBackend final : public Backend {
   }
 
   // The split of the tablets between `threads` threads (part_) and the cross pairs it makes
-  // (cross_, cross_begin_). Each range gets about the same work, counted as 2 per tablet (walls,
-  // integration) + 1 per listed pair. Results do not depend on the split.
+  // (cross_, cross_begin_). Work is counted as 2 per tablet (walls, integration) + 1 per listed
+  // pair, and each thread gets a share of it in proportion to the speed it showed since the last
+  // split (work done / time busy, smoothed): on a shared machine one core may run slower than
+  // the other, and a fixed half-half split would make the fast one wait at every barrier.
+  // Results do not depend on the split.
   void partition(int threads) {
     const int n = m_.n;
+    const double per_tablet = 2.0;
+    auto work_of = [&](int i) {
+      return per_tablet + (neighbors_.pair_end(i) - neighbors_.pair_begin(i));
+    };
+    if (static_cast<int>(share_.size()) != threads) {
+      share_.assign(threads, 1.0 / threads);
+    } else if (static_cast<int>(part_.size()) == threads + 1 &&
+               static_cast<int>(flags_.size()) == threads) {
+      std::vector<double>& speed = scratch_speed_;
+      speed.assign(threads, 0.0);
+      double sum = 0;
+      bool measured = true;
+      for (int r = 0; r < threads; ++r) {
+        double work = 0;
+        for (int i = part_[r]; i < part_[r + 1]; ++i) work += work_of(i);
+        measured = measured && flags_[r].busy > 0 && work > 0;
+        speed[r] = measured ? work / flags_[r].busy : 0;
+        sum += speed[r];
+      }
+      if (measured) {
+        for (int r = 0; r < threads; ++r)
+          share_[r] = std::clamp(0.5 * share_[r] + 0.5 * speed[r] / sum, 0.1 / threads, 1.0);
+        double total_share = 0;
+        for (double x : share_) total_share += x;
+        for (double& x : share_) x /= total_share;
+      }
+    }
+    for (ThreadFlags& f : flags_) f.busy = 0;
     part_.assign(threads + 1, n);
     part_[0] = 0;
-    const double per_tablet = 2.0;
-    const double total = per_tablet * n + neighbors_.pair_count();
-    double work = 0;
+    double total = 0;
+    for (int i = 0; i < n; ++i) total += work_of(i);
+    double work = 0, bound = total * share_[0];
     int t = 1;
     for (int i = 0; i < n && t < threads; ++i) {
-      work += per_tablet + (neighbors_.pair_end(i) - neighbors_.pair_begin(i));
-      while (t < threads && work >= total * t / threads) part_[t++] = i + 1;
+      work += work_of(i);
+      while (t < threads && work >= bound) {
+        part_[t] = i + 1;
+        bound += total * share_[t++];
+      }
     }
     cross_begin_.assign(threads + 1, 0);
     cross_.clear();
@@ -776,6 +821,8 @@ class DemBackend final : public Backend {
   std::vector<ThreadFlags> flags_;        // one per thread (own cache line)
   dem::SpinBarrier barrier_;
   std::vector<int> part_;                 // thread t sweeps tablets [part_[t], part_[t + 1])
+  std::vector<double> share_;             // thread t's share of the work (sums to 1)
+  std::vector<double> scratch_speed_;
   std::vector<int> cross_;                // cross pairs (pair indices, increasing), by thread
   std::vector<int> cross_begin_;          // thread t's own cross pairs start at cross_begin_[t]
   std::vector<PairOut> cross_out_;        // (cross pairs)
