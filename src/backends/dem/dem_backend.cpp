@@ -88,9 +88,19 @@ struct ContactBatch {
   // out); the coefficients. Out: force on i, couple n x F_t, overlap / min radius. Each array is
   // its own allocation: GCC does not vectorise stores into arrays that share one object.
   enum Field {
-    kDx, kDy, kDz, kDist2, kCut, kVx, kVy, kVz, kWx, kWy, kWz, kSx, kSy, kSz,
-    kKn, kEtaN0, kKt0, kEtaT0, kMu, kInvRMin, kFx, kFy, kFz, kCx, kCy, kCz, kRatio, kFields
+    kDx, kDy, kDz, kDist2, kVx, kVy, kVz, kWx, kWy, kWz, kSx, kSy, kSz,  // per pair
+    kCut, kKn, kEtaN0, kKt0, kEtaT0, kMu, kInvRMin,  // per pair, or constant: see uniform
+    kFx, kFy, kFz, kCx, kCy, kCz, kRatio, kFields
   };
+  // All tablets alike: the contact distance and coefficients are the same for every pair and
+  // stay filled in (set_uniform); only the per-pair fields are written per pair.
+  bool uniform = false;
+  void set_uniform(bool on, double cut, const ContactCoefficients& c) {
+    uniform = on;
+    if (!on) return;
+    const double values[] = {cut, c.kn, c.eta_n0, c.kt0, c.eta_t0, c.mu, c.inv_r_min};
+    for (int f = kCut; f < kFx; ++f) field[f].assign(kBatch, values[f - kCut]);
+  }
   std::vector<double> field[kFields];
   double* at(Field f) { return field[f].data(); }
   ContactBatch() {
@@ -355,12 +365,12 @@ class DemBackend final : public Backend {
     barrier_.wait();
     neighbors_.build_fill(tid, threads, n, new_order_.data());
     barrier_.wait();
-    if (tid == 0) {
-      neighbors_.build_finish(n, w_.pos.data());
-      partition(threads);
-    }
+    if (tid == 0) neighbors_.build_finish(n, w_.pos.data());
     const auto [pair_first, pair_last] = chunk(neighbors_.pair_count(), tid, threads);
     set_pair_coefficients(m_, pair_first, pair_last);
+    // After thread 0's coefficients: with alike tablets the one record is thread 0's, and the
+    // batches copy it.
+    if (tid == 0) partition(threads);
     barrier_.wait();
   }
 
@@ -553,10 +563,11 @@ class DemBackend final : public Backend {
     const Vec3 v = s.velocity(i) - s.velocity(j);
     const Vec3 w = Vec3::load(&s.omega[3 * i]) * ri + Vec3::load(&s.omega[3 * j]) * rj;
     const ContactCoefficients& c = pair_coeff(k);
-    const double in[] = {d.x, d.y, d.z, dist2, cut, v.x, v.y, v.z, w.x, w.y, w.z, hist[0], hist[1],
-                         hist[2], c.kn, c.eta_n0, c.kt0, c.eta_t0, c.mu, c.inv_r_min};
+    const double in[] = {d.x, d.y, d.z, dist2, v.x, v.y, v.z, w.x, w.y, w.z, hist[0], hist[1],
+                         hist[2], cut, c.kn, c.eta_n0, c.kt0, c.eta_t0, c.mu, c.inv_r_min};
     static_assert(std::size(in) == ContactBatch::kFx, "the inputs come first, in Field order");
-    for (int f = 0; f < ContactBatch::kFx; ++f) b.field[f][e] = in[f];
+    const int fields = b.uniform ? ContactBatch::kCut : ContactBatch::kFx;
+    for (int f = 0; f < fields; ++f) b.field[f][e] = in[f];
     return true;
   }
 
@@ -728,6 +739,8 @@ class DemBackend final : public Backend {
     cross_begin_[threads] = static_cast<int>(cross_.size());
     if (cross_out_.size() < cross_.size()) cross_out_.resize(cross_.size() + cross_.size() / 4);
     if (static_cast<int>(batches_.size()) < threads) batches_.resize(threads);
+    for (ContactBatch& b : batches_)
+      b.set_uniform(same_tablets_ && n > 0, n > 0 ? 2 * m_.radius[0] : 0, pair_coeff_[0]);
   }
 
   // One tablet against one wall: n points from the tablet into the wall, vw = wall velocity at
