@@ -95,14 +95,16 @@ struct ContactBatch {
   // All tablets alike: the contact distance and coefficients are the same for every pair and
   // stay filled in (set_uniform); only the per-pair fields are written per pair.
   bool uniform = false;
+  double* ptr[kFields] = {};  // field[f].data(), refreshed by set_uniform
   void set_uniform(bool on, double cut, const ContactCoefficients& c) {
+    for (int f = 0; f < kFields; ++f) ptr[f] = field[f].data();
     uniform = on;
     if (!on) return;
     const double values[] = {cut, c.kn, c.eta_n0, c.kt0, c.eta_t0, c.mu, c.inv_r_min};
     for (int f = kCut; f < kFx; ++f) field[f].assign(kBatch, values[f - kCut]);
   }
   std::vector<double> field[kFields];
-  double* at(Field f) { return field[f].data(); }
+  double* at(Field f) { return ptr[f]; }
   ContactBatch() {
     for (std::vector<double>& v : field) v.assign(kBatch, 0.0);
   }
@@ -566,8 +568,11 @@ class DemBackend final : public Backend {
     const double in[] = {d.x, d.y, d.z, dist2, v.x, v.y, v.z, w.x, w.y, w.z, hist[0], hist[1],
                          hist[2], cut, c.kn, c.eta_n0, c.kt0, c.eta_t0, c.mu, c.inv_r_min};
     static_assert(std::size(in) == ContactBatch::kFx, "the inputs come first, in Field order");
-    const int fields = b.uniform ? ContactBatch::kCut : ContactBatch::kFx;
-    for (int f = 0; f < fields; ++f) b.field[f][e] = in[f];
+    if (b.uniform) {
+      for (int f = 0; f < ContactBatch::kCut; ++f) b.ptr[f][e] = in[f];
+    } else {
+      for (int f = 0; f < ContactBatch::kFx; ++f) b.ptr[f][e] = in[f];
+    }
     return true;
   }
 
@@ -585,7 +590,7 @@ class DemBackend final : public Backend {
       }
       double* hist = neighbors_.history(q.k);
       using F = ContactBatch::Field;
-      const auto out = [&b, e](F f) { return b.field[f][e]; };
+      const auto out = [&b, e](F f) { return b.ptr[f][e]; };
       hist[0] = out(F::kSx), hist[1] = out(F::kSy), hist[2] = out(F::kSz);
       const double ratio = out(F::kRatio);
       flags.max_overlap = std::max(flags.max_overlap, ratio);
