@@ -30,7 +30,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -184,6 +186,11 @@ struct alignas(64) ThreadFlags {
   double busy = 0;  // seconds spent on pairs and tablets since the last partition (not waiting)
 };
 
+// One thread's wall time per phase over the backend's life (DRUMSIM_DEM_PROFILE=1 prints it).
+struct PhaseTimes {
+  double rebuild = 0, cross = 0, wait_cross = 0, sweep = 0, wait_step = 0;
+};
+
 inline double seconds_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
@@ -192,6 +199,18 @@ inline double seconds_now() {
 class DemBackend final : public Backend {
  public:
   explicit DemBackend(const BackendOptions& options) : threads_(std::max(1, options.threads)) {}
+  // DRUMSIM_DEM_PROFILE=1: each thread's wall time per phase, on stderr, when the backend ends.
+  ~DemBackend() override {
+    const char* env = std::getenv("DRUMSIM_DEM_PROFILE");
+    if (!env || std::string_view(env) != "1") return;
+    for (std::size_t t = 0; t < times_.size(); ++t) {
+      const PhaseTimes& p = times_[t];
+      std::fprintf(stderr,
+                   "dem profile: thread %zu: rebuild %.3f s, cross pairs %.3f s, waiting %.3f s, "
+                   "sweep %.3f s, waiting at the step's end %.3f s\n",
+                   t, p.rebuild, p.cross, p.wait_cross, p.sweep, p.wait_step);
+    }
+  }
   std::string_view name() const override { return "dem"; }
 
   void init(const Model& model, const State& state) override {
@@ -241,6 +260,8 @@ class DemBackend final : public Backend {
       {
         barrier_.reset(omp_get_num_threads());
         flags_.assign(omp_get_num_threads(), ThreadFlags{});
+        if (static_cast<int>(times_.size()) < omp_get_num_threads())
+          times_.resize(omp_get_num_threads());
         if (static_cast<int>(part_.size()) != omp_get_num_threads() + 1)
           partition(omp_get_num_threads());
       }  // implicit barrier
@@ -256,6 +277,7 @@ class DemBackend final : public Backend {
         }
         bool moved = false;
         for (const ThreadFlags& t : flags_) moved = moved || t.rebuild;
+        const double t_start = seconds_now();
         if (moved) {
           barrier_.wait();  // everyone has read the flags
           mine.rebuild = false;
@@ -268,8 +290,15 @@ class DemBackend final : public Backend {
         barrier_.wait();
         const double t2 = seconds_now();
         sweep(model, s, tid, it + 1 == n_steps ? Sweep::kFinish : Sweep::kFinishAndNext, mine);
-        mine.busy += (t1 - t0) + (seconds_now() - t2);
+        const double t3 = seconds_now();
+        mine.busy += (t1 - t0) + (t3 - t2);
         barrier_.wait();
+        PhaseTimes& times = times_[tid];
+        times.rebuild += t0 - t_start;
+        times.cross += t1 - t0;
+        times.wait_cross += t2 - t1;
+        times.sweep += t3 - t2;
+        times.wait_step += seconds_now() - t3;
         bool any_failure = false;
         for (const ThreadFlags& t : flags_) any_failure = any_failure || t.failure.kind != 0;
         if (any_failure) break;  // every thread sees the same flags after the barrier
@@ -836,6 +865,7 @@ class DemBackend final : public Backend {
   std::vector<double> scratch_double_[kTabletArrays];  // permutation targets (size_scratch)
   std::vector<int> scratch_int_[2];
   std::vector<double> force_, torque_;    // per tablet (n x 3)
+  std::vector<PhaseTimes> times_;         // one per thread
   std::vector<ThreadFlags> flags_;        // one per thread (own cache line)
   dem::SpinBarrier barrier_;
   std::vector<int> part_;                 // thread t sweeps tablets [part_[t], part_[t + 1])
