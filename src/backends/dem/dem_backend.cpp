@@ -383,7 +383,7 @@ class DemBackend final : public Backend {
       for (std::size_t a = 0; a < arrays.size(); ++a) arrays[a].values->swap(scratch_double_[a]);
       w_.id.swap(scratch_int_[0]);
       order_.swap(scratch_int_[1]);
-      neighbors_.build_begin(n, w_.pos.data(), m_.r_max, skin_, threads);
+      neighbors_.build_begin(n, w_.pos.data(), m_.r_max, skin_, threads, true);
     }
     barrier_.wait();
     update_wall_coefficients(first, last);  // read only after the last barrier below

@@ -50,8 +50,8 @@ void NeighborList::cell_order(int n, const double* pos, double r_max, double ski
   order.assign(cell_items_.begin(), cell_items_.end());
 }
 
-void NeighborList::build_begin(int n, const double* pos, double r_max, double skin,
-                               int threads) {
+void NeighborList::build_begin(int n, const double* pos, double r_max, double skin, int threads,
+                               bool in_cell_order) {
   skin_ = skin;
   ++builds_;
   // Keep the old list for the history carry-over.
@@ -59,7 +59,13 @@ void NeighborList::build_begin(int n, const double* pos, double r_max, double sk
   old_partner_.swap(partner_);
   old_history_.swap(history_);
   have_old_ = static_cast<int>(old_start_.size()) == n + 1;
-  bin(n, pos, r_max, skin);
+  if (in_cell_order && static_cast<int>(cell_items_.size()) == n) {
+    // Renumbered by the last bin's cell order: binning again would give the same grid and
+    // cells, with every tablet listed at its own index.
+    for (int k = 0; k < n; ++k) cell_items_[k] = k;
+  } else {
+    bin(n, pos, r_max, skin);
+  }
   // When the tablets are numbered in cell order (the DEM backend renumbers them with
   // cell_order() just before), i < j exactly when j's cell comes after i's or j follows i in
   // the same cell, so each pair is found once by scanning i's own cell past i and the 13
@@ -148,14 +154,6 @@ void NeighborList::build_fill(int t, int threads, int n, const int* old_index) {
 }
 
 void NeighborList::build_finish(int n, const double* pos) {
-  // The transposed list (counting sort by partner; owners stay ascending).
-  const int pairs = static_cast<int>(partner_.size());
-  rev_start_.assign(n + 1, 0);
-  for (int k = 0; k < pairs; ++k) ++rev_start_[partner_[k] + 1];
-  for (int j = 0; j < n; ++j) rev_start_[j + 1] += rev_start_[j];
-  rev_pair_.resize(pairs);
-  cell_cursor_.assign(rev_start_.begin(), rev_start_.end() - 1);
-  for (int k = 0; k < pairs; ++k) rev_pair_[cell_cursor_[partner_[k]]++] = k;
   pos_at_build_.assign(pos, pos + 3 * n);
 }
 
@@ -166,8 +164,10 @@ void NeighborList::save(BlobWriter& w) const {
   w.put_vector(partner_);
   w.put_vector(history_);
   w.put_vector(first_);
-  w.put_vector(rev_start_);
-  w.put_vector(rev_pair_);
+  // Two vectors once held a transposed list; kept (empty) so checkpoint format 2 is unchanged.
+  const std::vector<int> none;
+  w.put_vector(none);
+  w.put_vector(none);
   w.put_vector(pos_at_build_);
 }
 
@@ -178,8 +178,9 @@ void NeighborList::load(BlobReader& r) {
   r.get_vector(partner_);
   r.get_vector(history_);
   r.get_vector(first_);
-  r.get_vector(rev_start_);
-  r.get_vector(rev_pair_);
+  std::vector<int> unused;  // the former transposed list (see save)
+  r.get_vector(unused);
+  r.get_vector(unused);
   r.get_vector(pos_at_build_);
 }
 

@@ -31,7 +31,10 @@ class NeighborList {
   // Thread t handles the contiguous tablet share chunk(n, t, threads), so the list is the same
   // at every thread count. old_index[i] = the index tablet i had when the old list was built
   // (nullptr: unchanged).
-  void build_begin(int n, const double* pos, double r_max, double skin, int threads);
+  // in_cell_order: the tablets were renumbered by cell_order() on these positions just before
+  // (the grid is then reused instead of binning again).
+  void build_begin(int n, const double* pos, double r_max, double skin, int threads,
+                   bool in_cell_order);
   void build_search(int t, int threads, int n, const double* pos, const double* radius);
   void build_assemble(int n);
   void build_fill(int t, int threads, int n, const int* old_index);
@@ -56,10 +59,6 @@ class NeighborList {
   double* history(int k) { return &history_[3 * k]; }
   const double* history(int k) const { return &history_[3 * k]; }
   int pair_count() const { return start_.empty() ? 0 : start_.back(); }
-  // Transposed list: the pairs in which tablet j is the second member, in increasing i.
-  int reverse_begin(int j) const { return rev_start_[j]; }
-  int reverse_end(int j) const { return rev_start_[j + 1]; }
-  int reverse_pair(int r) const { return rev_pair_[r]; }
   int first_of(int k) const { return first_[k]; }
   std::int64_t builds() const { return builds_; }
   double skin() const { return skin_; }
@@ -74,8 +73,6 @@ class NeighborList {
   std::vector<int> partner_;      // j of each pair (pairs)
   std::vector<double> history_;   // tangential spring per pair (pairs x 3)
   std::vector<int> first_;        // i of each pair (pairs)
-  std::vector<int> rev_start_;    // CSR offsets of the transposed list (n + 1)
-  std::vector<int> rev_pair_;     // pair indices k with partner_[k] == j, grouped by j
   std::vector<double> pos_at_build_;  // (n x 3)
 
   // Sorts tablets into grid cells (cell_of_, cell_start_, cell_items_, grid_*).
