@@ -79,7 +79,7 @@ struct alignas(64) PairOut {
 // Touching pairs in structure-of-arrays form for the vectorised contact kernel (contact_batch),
 // and the pairs of a sweep in pair order (pending: computed here, or a cross pair). Fixed
 // capacity, so the compiler knows the arrays do not overlap; one per thread.
-constexpr int kBatch = 32;
+constexpr int kBatch = 64;
 struct Pending {
   int k, i, j;
   int slot;   // its slot in the batch, or -1: a cross pair computed before the barrier
@@ -171,7 +171,7 @@ void contact_batch(ContactBatch& b, double dt, SlipDirection slip) {
 
 // Rows per sweep block: the block's pairs are computed (in batches) before its tablets are
 // integrated; small enough that the block's tablets stay in L1.
-constexpr int kBlock = 16;
+constexpr int kBlock = 32;
 
 // Sweep modes: forces only (init), forces + second half kick (a call's last step), or also the
 // next step's first half kick and drift (every other step).
