@@ -79,13 +79,13 @@ struct alignas(64) PairOut {
 // Touching pairs in structure-of-arrays form for the vectorised contact kernel (contact_batch),
 // and the pairs of a sweep in pair order (pending: computed here, or a cross pair). Fixed
 // capacity, so the compiler knows the arrays do not overlap; one per thread.
-constexpr int kBatch = 64;
+constexpr int kBatch = 32;
 struct Pending {
   int k, i, j;
   int slot;   // its slot in the batch, or -1: a cross pair computed before the barrier
   int cross;  // its slot in the cross-pair buffer (cross pairs)
 };
-struct ContactBatch {
+struct alignas(64) ContactBatch {  // own cache lines: written per pair by one thread
   // In: offset d = x_j - x_i, |d|^2, r_i + r_j; v_i - v_j; w_i r_i + w_j r_j; the spring (also
   // out); the coefficients. Out: force on i, couple n x F_t, overlap / min radius. Each array is
   // its own allocation: GCC does not vectorise stores into arrays that share one object.
@@ -171,7 +171,7 @@ void contact_batch(ContactBatch& b, double dt, SlipDirection slip) {
 
 // Rows per sweep block: the block's pairs are computed (in batches) before its tablets are
 // integrated; small enough that the block's tablets stay in L1.
-constexpr int kBlock = 32;
+constexpr int kBlock = 16;
 
 // Sweep modes: forces only (init), forces + second half kick (a call's last step), or also the
 // next step's first half kick and drift (every other step).
@@ -187,7 +187,7 @@ struct alignas(64) ThreadFlags {
 };
 
 // One thread's wall time per phase over the backend's life (DRUMSIM_DEM_PROFILE=1 prints it).
-struct PhaseTimes {
+struct alignas(64) PhaseTimes {
   double rebuild = 0, cross = 0, wait_cross = 0, sweep = 0, wait_step = 0;
 };
 
