@@ -1,4 +1,4 @@
 drumsim_test(dem_tests
-  SOURCES test_contact.cpp test_motion.cpp
+  SOURCES test_contact.cpp test_motion.cpp test_neighbor_list.cpp
   LIBS drumsim_backends)
 drumsim_test(drum_tests SOURCES test_drum.cpp test_determinism.cpp LIBS drumsim_sim)

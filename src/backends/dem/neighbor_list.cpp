@@ -85,6 +85,10 @@ void NeighborList::build_search(int t, int threads, int n, const double* pos,
   std::vector<int>& out = thread_partners_[t];
   out.clear();
   const auto [first, last] = chunk(n, t, threads);
+  if (sorted_) {
+    search_sorted(first, last, pos, radius, out);
+    return;
+  }
   for (int i = first; i < last; ++i) {
     const std::size_t before = out.size();
     const double xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
@@ -115,6 +119,42 @@ void NeighborList::build_search(int t, int threads, int n, const double* pos,
         }
       }
     }
+    start_[i + 1] = static_cast<int>(out.size() - before);
+  }
+}
+
+void NeighborList::search_sorted(int first, int last, const double* pos, const double* radius,
+                                 std::vector<int>& out) {
+  // Tablets numbered in cell order (cell_items_ is the identity) and cells numbered x fastest:
+  // the cells x-1, x, x+1 of one (y, z) row hold consecutive tablets. The half stencil is then
+  // five runs of tablets: i's own cell after i and cell x+1; row (y+1, z); rows (y-1..y+1, z+1).
+  // Same pairs, in the same order, as scanning the 14 cells one by one, with far fewer loop
+  // exits (each a likely branch miss).
+  const int* dims = grid_dims_;
+  const int* cell_start = cell_start_.data();
+  const double skin = skin_;
+  for (int i = first; i < last; ++i) {
+    const std::size_t before = out.size();
+    const double xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
+    const double ri = radius[i];
+    const int cx = cell_coord(pos, i, 0), cy = cell_coord(pos, i, 1), cz = cell_coord(pos, i, 2);
+    const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, dims[0] - 1);
+    auto scan = [&](int from, int to) {  // tablets [from, to)
+      for (int j = from; j < to; ++j) {
+        const double cut = ri + radius[j] + skin;
+        const double ddx = pos[3 * j] - xi, ddy = pos[3 * j + 1] - yi, ddz = pos[3 * j + 2] - zi;
+        if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) out.push_back(j);
+      }
+    };
+    auto row = [&](int y, int z) {  // cells x0..x1 of row (y, z)
+      if (y < 0 || y >= dims[1] || z >= dims[2]) return;
+      const int c = (z * dims[1] + y) * dims[0];
+      scan(cell_start[c + x0], cell_start[c + x1 + 1]);
+    };
+    const int own = (cz * dims[1] + cy) * dims[0];
+    scan(i + 1, cell_start[own + x1 + 1]);
+    row(cy + 1, cz);
+    for (int dy = -1; dy <= 1; ++dy) row(cy + dy, cz + 1);
     start_[i + 1] = static_cast<int>(out.size() - before);
   }
 }

@@ -75,6 +75,9 @@ class NeighborList {
   std::vector<int> first_;        // i of each pair (pairs)
   std::vector<double> pos_at_build_;  // (n x 3)
 
+  // build_search when the tablets are in cell order (sorted_).
+  void search_sorted(int first, int last, const double* pos, const double* radius,
+                     std::vector<int>& out);
   // Sorts tablets into grid cells (cell_of_, cell_start_, cell_items_, grid_*).
   void bin(int n, const double* pos, double r_max, double skin);
 
