@@ -20,8 +20,12 @@
 // lower rows, so they are the first terms of those sums), then sweeps its range, taking its own
 // cross pairs from the buffer at their place in the sequence. Every tablet's force is the same
 // sum in the same order at any thread count and any partition: 1 and N threads give
-// bit-identical states. Two barriers per step, no atomics. The partition is balanced by the
-// tablets' pair counts at each neighbour-list build.
+// bit-identical states. Two barriers per step, no atomics. The split between threads is
+// chosen at each neighbour-list build, in proportion to the speed each thread showed (see
+// partition()).
+//
+// Contacts are computed in batches (ContactBatch): a block's touching pairs are copied into
+// arrays and one loop, which the compiler vectorises, runs the contact law over them.
 #include <omp.h>
 
 #include <algorithm>
@@ -77,8 +81,8 @@ struct alignas(64) PairOut {
 };
 
 // Touching pairs in structure-of-arrays form for the vectorised contact kernel (contact_batch),
-// and the pairs of a sweep in pair order (pending: computed here, or a cross pair). Fixed
-// capacity, so the compiler knows the arrays do not overlap; one per thread.
+// and the pairs of a sweep in pair order (pending: computed here, or a cross pair). kBatch slots;
+// one batch per thread.
 constexpr int kBatch = 32;
 struct Pending {
   int k, i, j;
