@@ -82,7 +82,7 @@ void NeighborList::build_search(int t, int threads, int n, const double* pos,
   // Pairs within r_i + r_j + skin of thread t's tablets, in cell-scan order; start_[i + 1]
   // holds i's count until build_assemble.
   const int* dims = grid_dims_;
-  std::vector<int>& out = thread_partners_[t];
+  std::vector<int>& out = thread_partners_[t].v;
   out.clear();
   const auto [first, last] = chunk(n, t, threads);
   if (sorted_) {
@@ -169,7 +169,7 @@ void NeighborList::build_assemble(int n) {
 void NeighborList::build_fill(int t, int threads, int n, const int* old_index) {
   const auto [first, last] = chunk(n, t, threads);
   if (first == last) return;
-  const std::vector<int>& mine = thread_partners_[t];
+  const std::vector<int>& mine = thread_partners_[t].v;
   std::copy(mine.begin(), mine.end(), partner_.begin() + start_[first]);
   for (int i = first; i < last; ++i)
     for (int b = start_[i]; b < start_[i + 1]; ++b) first_[b] = i;

@@ -96,7 +96,12 @@ class NeighborList {
   std::vector<int> old_start_, old_partner_;
   std::vector<double> old_history_;
   std::vector<int> cell_of_, cell_start_, cell_cursor_, cell_items_;
-  std::vector<std::vector<int>> thread_partners_;  // per thread during a build
+  // Per thread during a build, each on its own cache lines: push_back updates the vector's end
+  // pointer, and two threads doing that in one line ran the search no faster than one thread.
+  struct alignas(64) Partners {
+    std::vector<int> v;
+  };
+  std::vector<Partners> thread_partners_;
   bool have_old_ = false, sorted_ = false;
 };
 
