@@ -35,6 +35,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -91,8 +92,10 @@ struct Pending {
 };
 struct alignas(64) ContactBatch {  // own cache lines: written per pair by one thread
   // In: offset d = x_j - x_i, |d|^2, r_i + r_j; v_i - v_j; w_i r_i + w_j r_j; the spring (also
-  // out); the coefficients. Out: force on i, couple n x F_t, overlap / min radius. Each array is
-  // its own allocation: GCC does not vectorise stores into arrays that share one object.
+  // out); the coefficients. Out: force on i, couple n x F_t, overlap / min radius. The arrays
+  // live in one heap block per batch, each on whole cache lines, reached through ptr[]: GCC does
+  // not vectorise stores into arrays it sees as members of one object, and two threads' batches
+  // must not share a line (they are written per pair).
   enum Field {
     kDx, kDy, kDz, kDist2, kVx, kVy, kVz, kWx, kWy, kWz, kSx, kSy, kSz,  // per pair
     kCut, kKn, kEtaN0, kKt0, kEtaT0, kMu, kInvRMin,  // per pair, or constant: see uniform
@@ -101,19 +104,25 @@ struct alignas(64) ContactBatch {  // own cache lines: written per pair by one t
   // All tablets alike: the contact distance and coefficients are the same for every pair and
   // stay filled in (set_uniform); only the per-pair fields are written per pair.
   bool uniform = false;
-  double* ptr[kFields] = {};  // field[f].data(), refreshed by set_uniform
+  double* ptr[kFields] = {};  // field f's kBatch values, in storage
   void set_uniform(bool on, double cut, const ContactCoefficients& c) {
-    for (int f = 0; f < kFields; ++f) ptr[f] = field[f].data();
     uniform = on;
     if (!on) return;
     const double values[] = {cut, c.kn, c.eta_n0, c.kt0, c.eta_t0, c.mu, c.inv_r_min};
-    for (int f = kCut; f < kFx; ++f) field[f].assign(kBatch, values[f - kCut]);
+    for (int f = kCut; f < kFx; ++f) std::fill(ptr[f], ptr[f] + kBatch, values[f - kCut]);
   }
-  std::vector<double> field[kFields];
   double* at(Field f) { return ptr[f]; }
-  ContactBatch() {
-    for (std::vector<double>& v : field) v.assign(kBatch, 0.0);
+  ContactBatch() : storage(kFields * kBatch + 2 * kLine, 0.0) {
+    // The first line-aligned element, and a line of padding after the last array.
+    const std::uintptr_t a = reinterpret_cast<std::uintptr_t>(storage.data());
+    double* base = storage.data() + ((kLine * sizeof(double) - a % 64) % 64) / sizeof(double);
+    for (int f = 0; f < kFields; ++f) ptr[f] = base + static_cast<std::ptrdiff_t>(f) * kBatch;
   }
+  ContactBatch(const ContactBatch&) = delete;  // ptr points into storage
+  ContactBatch& operator=(const ContactBatch&) = delete;
+  static constexpr int kLine = 64 / sizeof(double);
+  static_assert(kBatch % kLine == 0, "each array fills whole cache lines");
+  std::vector<double> storage;
   int m = 0;  // slots in use
   Pending pending[2 * kBatch];
   int np = 0;  // pending entries
@@ -640,7 +649,7 @@ class DemBackend final : public Backend {
   // Cross pairs [c0, c1) into their buffer slots (any thread may compute any cross pair).
   void cross_pairs(const Model& model, const State& s, int t, int c0, int c1,
                    ThreadFlags& flags) {
-    ContactBatch& b = batches_[t];
+    ContactBatch& b = *batches_[t];
     auto store = [this](const Pending& q, const Vec3& f, const Vec3& couple) {
       PairOut& out = cross_out_[q.cross];
       f.store(out.force);
@@ -670,7 +679,7 @@ class DemBackend final : public Backend {
       if (!out.touching || j < first || j >= last) continue;
       subtract_from_partner(model, j, Vec3::load(out.force), Vec3::load(out.couple));
     }
-    ContactBatch& b = batches_[t];
+    ContactBatch& b = *batches_[t];
     auto accumulate = [this, &model](const Pending& q, const Vec3& f, const Vec3& couple) {
       if (q.slot >= 0) subtract_from_partner(model, q.j, f, couple);
       double* fi = &force_[3 * q.i];
@@ -776,9 +785,10 @@ class DemBackend final : public Backend {
     }
     cross_begin_[threads] = static_cast<int>(cross_.size());
     if (cross_out_.size() < cross_.size()) cross_out_.resize(cross_.size() + cross_.size() / 4);
-    if (static_cast<int>(batches_.size()) < threads) batches_.resize(threads);
-    for (ContactBatch& b : batches_)
-      b.set_uniform(same_tablets_ && n > 0, n > 0 ? 2 * m_.radius[0] : 0, pair_coeff_[0]);
+    while (static_cast<int>(batches_.size()) < threads)
+      batches_.push_back(std::make_unique<ContactBatch>());
+    for (auto& b : batches_)
+      b->set_uniform(same_tablets_ && n > 0, n > 0 ? 2 * m_.radius[0] : 0, pair_coeff_[0]);
   }
 
   // One tablet against one wall: n points from the tablet into the wall, vw = wall velocity at
@@ -878,7 +888,7 @@ class DemBackend final : public Backend {
   std::vector<int> cross_;                // cross pairs (pair indices, increasing), by thread
   std::vector<int> cross_begin_;          // thread t's own cross pairs start at cross_begin_[t]
   std::vector<PairOut> cross_out_;        // (cross pairs)
-  std::vector<ContactBatch> batches_;     // per thread
+  std::vector<std::unique_ptr<ContactBatch>> batches_;  // per thread
   std::vector<ContactCoefficients> pair_coeff_;  // (pairs, or 1 when same_tablets_)
   bool same_tablets_ = false;             // all tablets have the same radius and mass
   std::vector<ContactCoefficients> wall_coeff_;  // tablet-wall, per tablet (n)
