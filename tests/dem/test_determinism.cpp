@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "backends/backend.h"
+#include "core/error.h"
 #include "io/scene_io.h"
 #include "sim/prepare.h"
 
@@ -40,6 +41,32 @@ TEST(Determinism, SameSeedSameStateAtOneAndTwoThreads) {
   const Scene other = load_scene(std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
                                  {"tablets.count=300", "simulation.settle=0.2", "simulation.seed=2"});
   EXPECT_NE(state_hash(prepare(other).state), state_hash(a.state));
+}
+
+// A failure stops every thread at the same step and is reported the same at any thread count:
+// with a tiny overlap limit the settled bed trips the guard at once.
+TEST(Determinism, FailureIsTheSameAtOneTwoAndThreeThreads) {
+  const Scene scene =
+      load_scene(std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
+                 {"tablets.count=300", "simulation.settle=0.2", "drum.rpm=150"});
+  Prepared p = prepare(scene);
+  p.model.max_overlap = 1e-4;
+  std::string first;
+  for (int threads : {1, 2, 3}) {
+    BackendOptions o;
+    o.threads = threads;
+    auto dem = make_backend("dem", o);
+    State s = p.state;
+    dem->init(p.model, s);
+    try {
+      dem->step(p.model, s, 100);
+      ADD_FAILURE() << "no failure at " << threads << " threads";
+    } catch (const RunError& e) {
+      if (first.empty()) first = e.what();
+      EXPECT_EQ(first, e.what()) << threads << " threads";
+      EXPECT_NE(std::string(e.what()).find("overlap"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -15,12 +15,16 @@
 //
 // Threads and determinism: one OpenMP region spans all steps of a call. Thread t sweeps a
 // contiguous range of tablets. Pairs whose partner lies in a later thread's range ("cross
-// pairs") are computed first, shared out evenly between the threads, into a small buffer; after a
-// barrier each thread first adds the cross pairs its tablets are partners of (they come from
-// lower rows, so they are the first terms of those sums), then sweeps its range, taking its own
-// cross pairs from the buffer at their place in the sequence. Every tablet's force is the same
-// sum in the same order at any thread count and any partition: 1 and N threads give
-// bit-identical states. Two barriers per step, no atomics. The split between threads is
+// pairs") are computed into a small buffer by thread t + 1, first thing in the step, and flagged
+// ready. Each thread first waits for the lower threads' cross pairs and adds those its tablets
+// are partners of (they come from lower rows, so they are the first terms of those sums), then
+// sweeps its range, taking its own cross pairs from the buffer at their place in the sequence
+// (waiting for them, if need be, only at the first row that has one). Every tablet's force is the
+// same sum in the same order at any thread count and any partition: 1 and N threads give
+// bit-identical states. One barrier per step; the flags are release/acquire atomics. Why it is
+// safe: thread t + 1 reads only tablets that own or partner a cross pair of thread t; thread t
+// moves none of its own before it has waited for them, and later threads wait for all lower
+// threads' flags before they move anything. The split between threads is
 // chosen at each neighbour-list build, in proportion to the speed each thread showed (see
 // partition()).
 //
@@ -30,6 +34,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -246,7 +251,7 @@ class DemBackend final : public Backend {
     rebuild(0, 1);
     // The first step's half kick needs the forces of the initial state.
     ThreadFlags flags;
-    sweep(m_, w_, 0, Sweep::kForces, flags);
+    sweep(m_, w_, 0, Sweep::kForces, 0, w_.step, flags);
   }
 
   // The caller's state in, n_steps on the backend's own (spatially sorted) copy, and back out.
@@ -259,12 +264,14 @@ class DemBackend final : public Backend {
     if (failure.kind) throw RunError(describe(failure, m_, w_));
   }
 
-  // Per step: cross pairs | barrier | sweep (pairs, walls, second half kick, stability check,
-  // and unless it is the call's last step the next step's first half kick and drift) | barrier.
-  // Two barriers per step; a neighbour-list rebuild (when a tablet has moved more than skin/2)
-  // adds eight. Each thread reports its first failure, largest overlap and whether it saw a
-  // displacement that needs a rebuild in its own cache line; every thread combines them in thread
-  // order, so all threads take the same branch.
+  // Per step: thread t > 0 computes the cross pairs thread t - 1 owns and flags them ready; then
+  // every thread sweeps (pairs, walls, second half kick, stability check, and unless it is the
+  // call's last step the next step's first half kick and drift), waiting for cross pairs only
+  // where it needs them; one barrier ends the step. A neighbour-list rebuild (when a tablet has
+  // moved more than skin/2) adds eight. Each thread keeps its first failure and largest overlap
+  // in its own cache line, and publishes "needs a rebuild" and "failed" tagged with the step
+  // (signals_: a thread already in the next step must not change what a slower one reads for
+  // this one); all read them alike after the barrier, so all take the same branch.
   void advance(const Model& model, State& s, int n_steps, Failure& failure) {
     if (n_steps <= 0) return;
 #pragma omp parallel num_threads(threads_)
@@ -273,6 +280,13 @@ class DemBackend final : public Backend {
       {
         barrier_.reset(omp_get_num_threads());
         flags_.assign(omp_get_num_threads(), ThreadFlags{});
+        if (ready_threads_ != omp_get_num_threads()) {
+          ready_threads_ = omp_get_num_threads();
+          ready_.reset(ready_threads_);
+          signals_.reset(new StepSignals[ready_threads_]);
+        }
+        for (int t = 0; t < omp_get_num_threads(); ++t)
+          signals_[t].failed_at.store(INT64_MAX, std::memory_order_relaxed);
         if (static_cast<int>(times_.size()) < omp_get_num_threads())
           times_.resize(omp_get_num_threads());
         if (static_cast<int>(part_.size()) != omp_get_num_threads() + 1)
@@ -280,47 +294,68 @@ class DemBackend final : public Backend {
       }  // implicit barrier
       const int tid = omp_get_thread_num(), threads = omp_get_num_threads();
       ThreadFlags& mine = flags_[tid];
-      for (int i = part_[tid]; i < part_[tid + 1]; ++i) kick_drift(model, s, i, mine);
+      const std::int64_t step0 = s.step;  // s.step itself is thread 0's to update
+      for (int i = part_[tid]; i < part_[tid + 1]; ++i) kick_drift(model, s, i, step0, mine);
+      publish(tid, epoch_ + 1);
       barrier_.wait();
       for (int it = 0; it < n_steps; ++it) {
+        const std::int64_t token = epoch_ + it + 1;
         if (tid == 0) {
           s.time += model.dt;
           ++s.step;
           s.drum_angle += model.omega * model.dt;
         }
         bool moved = false;
-        for (const ThreadFlags& t : flags_) moved = moved || t.rebuild;
+        for (int u = 0; u < threads; ++u)
+          moved = moved ||
+                  signals_[u].rebuild_at[token & 1].load(std::memory_order_relaxed) == token;
         const double t_start = seconds_now();
         if (moved) {
-          barrier_.wait();  // everyone has read the flags
-          mine.rebuild = false;
+          barrier_.wait();  // everyone has read the signals
           rebuild(tid, threads);
         }
-        const auto [c0, c1] = chunk(static_cast<int>(cross_.size()), tid, threads);
         const double t0 = seconds_now();
-        cross_pairs(model, s, tid, c0, c1, mine);
+        if (tid > 0) {  // the cross pairs thread tid - 1 owns; then tell it (and later threads)
+          cross_pairs(model, s, tid, cross_begin_[tid - 1], cross_begin_[tid], mine);
+          ready_.signal(tid - 1, token);
+        }
         const double t1 = seconds_now();
-        barrier_.wait();
-        const double t2 = seconds_now();
-        sweep(model, s, tid, it + 1 == n_steps ? Sweep::kFinish : Sweep::kFinishAndNext, mine);
+        const double waited =
+            sweep(model, s, tid, it + 1 == n_steps ? Sweep::kFinish : Sweep::kFinishAndNext,
+                  token, step0 + it + 1, mine);
+        publish(tid, token + 1);
         const double t3 = seconds_now();
-        mine.busy += (t1 - t0) + (t3 - t2);
+        mine.busy += (t3 - t0) - waited;
         barrier_.wait();
         PhaseTimes& times = times_[tid];
         times.rebuild += t0 - t_start;
         times.cross += t1 - t0;
-        times.wait_cross += t2 - t1;
-        times.sweep += t3 - t2;
+        times.wait_cross += waited;
+        times.sweep += t3 - t1 - waited;
         times.wait_step += seconds_now() - t3;
         bool any_failure = false;
-        for (const ThreadFlags& t : flags_) any_failure = any_failure || t.failure.kind != 0;
-        if (any_failure) break;  // every thread sees the same flags after the barrier
+        for (int u = 0; u < threads; ++u)
+          any_failure =
+              any_failure || signals_[u].failed_at.load(std::memory_order_relaxed) <= token;
+        if (any_failure) break;  // every thread sees the same signals after the barrier
       }
     }
+    epoch_ += n_steps + 1;
     for (const ThreadFlags& t : flags_) {
       max_overlap_ = std::max(max_overlap_, t.max_overlap);
       if (t.failure.kind && t.failure.key < failure.key) failure = t.failure;
     }
+  }
+
+  // Thread t's signals for the step with token `next`: its rebuild flag (then cleared) and, once,
+  // the step it first failed in. Read by all after the next barrier; tagged by step so that a
+  // thread already in the next step cannot change what a slower one reads for this one.
+  void publish(int t, std::int64_t next) {
+    ThreadFlags& f = flags_[t];
+    signals_[t].rebuild_at[next & 1].store(f.rebuild ? next : 0, std::memory_order_relaxed);
+    f.rebuild = false;
+    if (f.failure.kind && signals_[t].failed_at.load(std::memory_order_relaxed) == INT64_MAX)
+      signals_[t].failed_at.store(next - 1, std::memory_order_relaxed);
   }
 
   double max_overlap_ratio() const override { return max_overlap_; }
@@ -542,12 +577,12 @@ class DemBackend final : public Backend {
 
   // First half kick and drift of tablet i; notes when it has moved far enough to need a rebuild.
   // The force and torque have then been used: they are zeroed for the next step's sums.
-  void kick_drift(const Model& model, State& s, int i, ThreadFlags& flags) {
+  void kick_drift(const Model& model, State& s, int i, std::int64_t step, ThreadFlags& flags) {
     half_kick(model, s, i);
     for (int d = 0; d < 3; ++d) force_[3 * i + d] = torque_[3 * i + d] = 0;
     double* x = &s.pos[3 * i];
     for (int d = 0; d < 3; ++d) x[d] += model.dt * s.vel[3 * i + d];
-    rotate_quaternion(&s.quat[4 * i], &s.omega[3 * i], model.dt, s.step % 16 == 0);
+    rotate_quaternion(&s.quat[4 * i], &s.omega[3 * i], model.dt, step % 16 == 0);
     if (neighbors_.moved_beyond_skin(i, x)) flags.rebuild = true;
   }
 
@@ -671,8 +706,21 @@ class DemBackend final : public Backend {
   // to the owner and subtracted from the partner; then each tablet's walls and, per mode, its
   // integration. force_ and torque_ are zero on entry (kick_drift zeroed them) and hold each
   // tablet's total on exit.
-  void sweep(const Model& model, State& s, int t, Sweep mode, ThreadFlags& flags) {
+  // token: this step's (for the cross pairs' ready flags); step: the step number kick_drift
+  // integrates into. Returns the seconds spent waiting for cross pairs.
+  double sweep(const Model& model, State& s, int t, Sweep mode, std::int64_t token,
+               std::int64_t step, ThreadFlags& flags) {
     const int first = part_[t], last = part_[t + 1];
+    double waited = 0;
+    auto wait_for = [&](int owner) {
+      if (ready_.ready(owner, token)) return;
+      const double t0 = seconds_now();
+      ready_.wait(owner, token);
+      waited += seconds_now() - t0;
+    };
+    // The cross pairs of lower threads are the first terms of this thread's sums, and none of
+    // this thread's tablets may move before they are computed (they read them).
+    for (int u = 0; u < t; ++u) wait_for(u);
     for (int c = 0; c < cross_begin_[t]; ++c) {
       const PairOut& out = cross_out_[c];
       const int j = neighbors_.partner(cross_[c]);
@@ -689,12 +737,17 @@ class DemBackend final : public Backend {
       ti[0] += couple.x * ri; ti[1] += couple.y * ri; ti[2] += couple.z * ri;
     };
     int next_cross = cross_begin_[t];
+    bool own_cross_ready = cross_begin_[t] == cross_begin_[t + 1];
     for (int b0 = first; b0 < last; b0 += kBlock) {
       const int b1 = std::min(last, b0 + kBlock);
+      if (!own_cross_ready && b1 > first_cross_row_[t]) {  // this block has the first of them
+        wait_for(t);
+        own_cross_ready = true;
+      }
       for (int i = b0; i < b1; ++i) {
         for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k) {
           const int j = neighbors_.partner(k);
-          if (j >= last) {  // a cross pair, computed before the barrier
+          if (j >= last) {  // a cross pair, computed by thread t + 1
             const int c = next_cross++;
             if (cross_out_[c].touching) b.pending[b.np++] = {k, i, j, -1, c};
           } else {
@@ -712,9 +765,10 @@ class DemBackend final : public Backend {
         ti.store(&torque_[3 * i]);
         if (mode == Sweep::kForces) continue;
         finish_tablet(model, s, i, wall_worst, flags);
-        if (mode == Sweep::kFinishAndNext) kick_drift(model, s, i, flags);
+        if (mode == Sweep::kFinishAndNext) kick_drift(model, s, i, step, flags);
       }
     }
+    return waited;
   }
 
   // Newton's third law: -force on partner j, and the couple with the same sign, times R_j.
@@ -784,6 +838,10 @@ class DemBackend final : public Backend {
           if (neighbors_.partner(k) >= part_[r + 1]) cross_.push_back(k);
     }
     cross_begin_[threads] = static_cast<int>(cross_.size());
+    first_cross_row_.assign(threads, n);
+    for (int r = 0; r < threads; ++r)
+      if (cross_begin_[r] < cross_begin_[r + 1])
+        first_cross_row_[r] = neighbors_.first_of(cross_[cross_begin_[r]]);
     if (cross_out_.size() < cross_.size()) cross_out_.resize(cross_.size() + cross_.size() / 4);
     while (static_cast<int>(batches_.size()) < threads)
       batches_.push_back(std::make_unique<ContactBatch>());
@@ -882,10 +940,19 @@ class DemBackend final : public Backend {
   std::vector<PhaseTimes> times_;         // one per thread
   std::vector<ThreadFlags> flags_;        // one per thread (own cache line)
   dem::SpinBarrier barrier_;
+  dem::ReadyFlags ready_;                 // thread t's cross pairs are computed (by t + 1)
+  int ready_threads_ = 0;
+  struct alignas(64) StepSignals {        // what a thread tells the others about a step
+    std::atomic<std::int64_t> rebuild_at[2] = {0, 0};  // by token parity: rebuild before it
+    std::atomic<std::int64_t> failed_at{INT64_MAX};     // token of its first failing step
+  };
+  std::unique_ptr<StepSignals[]> signals_;
+  std::int64_t epoch_ = 0;                // step tokens: one per step, never reused
   std::vector<int> part_;                 // thread t sweeps tablets [part_[t], part_[t + 1])
   std::vector<double> share_;             // thread t's share of the work (sums to 1)
   std::vector<double> scratch_speed_;
   std::vector<int> cross_;                // cross pairs (pair indices, increasing), by thread
+  std::vector<int> first_cross_row_;      // thread t's first row with a cross pair (or n)
   std::vector<int> cross_begin_;          // thread t's own cross pairs start at cross_begin_[t]
   std::vector<PairOut> cross_out_;        // (cross pairs)
   std::vector<std::unique_ptr<ContactBatch>> batches_;  // per thread

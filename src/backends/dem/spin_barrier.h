@@ -7,6 +7,8 @@
 // instruction and yields the core after a while, so an oversubscribed machine still progresses.
 #pragma once
 #include <atomic>
+#include <cstdint>
+#include <memory>
 #include <thread>
 
 namespace drumsim::dem {
@@ -46,6 +48,36 @@ class SpinBarrier {
   int threads_ = 1;
   alignas(64) std::atomic<int> count_{0};
   alignas(64) std::atomic<unsigned> generation_{0};
+};
+
+// One flag per thread that others can wait for: thread t publishes "done for token" with
+// signal(t, token) (release); others spin in wait(t, token) (acquire) until it has. Tokens only
+// grow, so a flag never needs resetting. Same spin-then-yield policy as SpinBarrier.
+class ReadyFlags {
+ public:
+  void reset(int threads) { flags_.reset(new Flag[threads]); }
+  void signal(int t, std::int64_t token) { flags_[t].token.store(token, std::memory_order_release); }
+  bool ready(int t, std::int64_t token) const {
+    return flags_[t].token.load(std::memory_order_acquire) >= token;
+  }
+  void wait(int t, std::int64_t token) const {
+    for (int spins = 0; !ready(t, token); ++spins) {
+      if (spins < kSpinsBeforeYield) {
+#if defined(__x86_64__) || defined(__i386__)
+        __builtin_ia32_pause();
+#endif
+      } else {
+        std::this_thread::yield();
+      }
+    }
+  }
+
+ private:
+  static constexpr int kSpinsBeforeYield = 1 << 14;
+  struct alignas(64) Flag {
+    std::atomic<std::int64_t> token{0};
+  };
+  std::unique_ptr<Flag[]> flags_;
 };
 
 }  // namespace drumsim::dem
