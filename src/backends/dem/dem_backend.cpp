@@ -341,10 +341,17 @@ class DemBackend final : public Backend {
       }
     }
     epoch_ += n_steps + 1;
+    store_cross_springs(0, static_cast<int>(cross_.size()));  // the list is whole between calls
     for (const ThreadFlags& t : flags_) {
       max_overlap_ = std::max(max_overlap_, t.max_overlap);
       if (t.failure.kind && t.failure.key < failure.key) failure = t.failure;
     }
+  }
+
+  // Cross pairs [c0, c1)'s springs back into the neighbour list (before a build or a checkpoint).
+  void store_cross_springs(int c0, int c1) {
+    for (int c = c0; c < c1; ++c)
+      for (int a = 0; a < 3; ++a) neighbors_.history(cross_[c])[a] = cross_hist_[3 * c + a];
   }
 
   // Thread t's signals for the step with token `next`: its rebuild flag (then cleared) and, once,
@@ -417,6 +424,7 @@ class DemBackend final : public Backend {
   // thread of the step's team (tid of threads), or by one with threads = 1.
   void rebuild(int tid, int threads) {
     const int n = m_.n;
+    if (tid > 0) store_cross_springs(cross_begin_[tid - 1], cross_begin_[tid]);
     if (tid == 0) neighbors_.cell_order(n, w_.pos.data(), m_.r_max, skin_, new_order_);
     barrier_.wait();
     // Each thread moves the rows it will own, so they start out in its core's cache.
@@ -631,7 +639,8 @@ class DemBackend final : public Backend {
                    ContactBatch& b) {
     const Vec3 d = s.position(j) - s.position(i);
     const double dist2 = dot(d, d), cut = model.radius[i] + model.radius[j];
-    double* hist = neighbors_.history(k);
+    double* hist = cross >= 0 ? &cross_hist_[3 * static_cast<std::size_t>(cross)]
+                              : neighbors_.history(k);
     if (dist2 >= cut * cut) {
       hist[0] = hist[1] = hist[2] = 0;
       return false;
@@ -665,7 +674,8 @@ class DemBackend final : public Backend {
         use(q, Vec3::load(cross_out_[q.cross].force), Vec3::load(cross_out_[q.cross].couple));
         continue;
       }
-      double* hist = neighbors_.history(q.k);
+      double* hist = q.cross >= 0 ? &cross_hist_[3 * static_cast<std::size_t>(q.cross)]
+                                  : neighbors_.history(q.k);
       using F = ContactBatch::Field;
       const auto out = [&b, e](F f) { return b.ptr[f][e]; };
       hist[0] = out(F::kSx), hist[1] = out(F::kSy), hist[2] = out(F::kSz);
@@ -843,6 +853,13 @@ class DemBackend final : public Backend {
       if (cross_begin_[r] < cross_begin_[r + 1])
         first_cross_row_[r] = neighbors_.first_of(cross_[cross_begin_[r]]);
     if (cross_out_.size() < cross_.size()) cross_out_.resize(cross_.size() + cross_.size() / 4);
+    // The cross pairs' springs move to a buffer of their own for the steps until the next build:
+    // the thread that computes them is not the one whose rows hold them, and two threads writing
+    // neighbouring springs would share cache lines.
+    if (cross_hist_.size() < 3 * cross_.size())
+      cross_hist_.resize(3 * (cross_.size() + cross_.size() / 4));
+    for (std::size_t c = 0; c < cross_.size(); ++c)
+      for (int a = 0; a < 3; ++a) cross_hist_[3 * c + a] = neighbors_.history(cross_[c])[a];
     while (static_cast<int>(batches_.size()) < threads)
       batches_.push_back(std::make_unique<ContactBatch>());
     for (auto& b : batches_)
@@ -954,6 +971,7 @@ class DemBackend final : public Backend {
   std::vector<int> cross_;                // cross pairs (pair indices, increasing), by thread
   std::vector<int> first_cross_row_;      // thread t's first row with a cross pair (or n)
   std::vector<int> cross_begin_;          // thread t's own cross pairs start at cross_begin_[t]
+  std::vector<double> cross_hist_;        // the cross pairs' springs between builds (3 each)
   std::vector<PairOut> cross_out_;        // (cross pairs)
   std::vector<std::unique_ptr<ContactBatch>> batches_;  // per thread
   std::vector<ContactCoefficients> pair_coeff_;  // (pairs, or 1 when same_tablets_)
