@@ -36,7 +36,10 @@ PairSet brute_force(const Cloud& c, double skin) {
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j) {
       double d2 = 0;
-      for (int a = 0; a < 3; ++a) d2 += (c.pos[3 * j + a] - c.pos[3 * i + a]) * (c.pos[3 * j + a] - c.pos[3 * i + a]);
+      for (int a = 0; a < 3; ++a) {
+        const double d = c.pos[3 * j + a] - c.pos[3 * i + a];
+        d2 += d * d;
+      }
       const double cut = c.radius[i] + c.radius[j] + skin;
       if (d2 < cut * cut) pairs.insert({i, j});
     }

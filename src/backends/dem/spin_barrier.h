@@ -56,7 +56,9 @@ class SpinBarrier {
 class ReadyFlags {
  public:
   void reset(int threads) { flags_.reset(new Flag[threads]); }
-  void signal(int t, std::int64_t token) { flags_[t].token.store(token, std::memory_order_release); }
+  void signal(int t, std::int64_t token) {
+    flags_[t].token.store(token, std::memory_order_release);
+  }
   bool ready(int t, std::int64_t token) const {
     return flags_[t].token.load(std::memory_order_acquire) >= token;
   }
