@@ -92,7 +92,7 @@ struct alignas(64) PairOut {
 constexpr int kBatch = 32;
 struct Pending {
   int k, i, j;
-  int slot;   // its slot in the batch, or -1: a cross pair computed before the barrier
+  int slot;   // its slot in the batch, or -1: a cross pair computed by the next thread
   int cross;  // its slot in the cross-pair buffer (cross pairs)
 };
 struct alignas(64) ContactBatch {  // own cache lines: written per pair by one thread
@@ -691,7 +691,7 @@ class DemBackend final : public Backend {
     b.m = b.np = 0;
   }
 
-  // Cross pairs [c0, c1) into their buffer slots (any thread may compute any cross pair).
+  // Cross pairs [c0, c1) into their buffer slots, by thread t (the next thread after their owner).
   void cross_pairs(const Model& model, const State& s, int t, int c0, int c1,
                    ThreadFlags& flags) {
     ContactBatch& b = *batches_[t];
