@@ -638,7 +638,8 @@ class DemBackend final : public Backend {
   bool gather_pair(const Model& model, const State& s, int k, int i, int j, int cross,
                    ContactBatch& b) {
     const Vec3 d = s.position(j) - s.position(i);
-    const double dist2 = dot(d, d), cut = model.radius[i] + model.radius[j];
+    const double ri = model.radius[i], rj = model.radius[j];
+    const double dist2 = dot(d, d), cut = ri + rj;
     double* hist = cross >= 0 ? &cross_hist_[3 * static_cast<std::size_t>(cross)]
                               : neighbors_.history(k);
     if (dist2 >= cut * cut) {
@@ -647,7 +648,6 @@ class DemBackend final : public Backend {
     }
     const int e = b.m++;
     b.pending[b.np++] = {k, i, j, e, cross};
-    const double ri = model.radius[i], rj = model.radius[j];
     const Vec3 v = s.velocity(i) - s.velocity(j);
     const Vec3 w = Vec3::load(&s.omega[3 * i]) * ri + Vec3::load(&s.omega[3 * j]) * rj;
     const ContactCoefficients& c = pair_coeff(k);

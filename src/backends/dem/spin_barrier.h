@@ -13,6 +13,22 @@
 
 namespace drumsim::dem {
 
+// Spins until done() holds: a pause instruction per try, and after 16k tries a yield of the core
+// per try, so an oversubscribed machine still progresses. The one waiting policy of the step.
+template <class Done>
+void spin_until(Done done) {
+  constexpr int kSpinsBeforeYield = 1 << 14;
+  for (int spins = 0; !done(); ++spins) {
+    if (spins < kSpinsBeforeYield) {
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+    } else {
+      std::this_thread::yield();
+    }
+  }
+}
+
 class SpinBarrier {
  public:
   // Not thread-safe: call while no thread waits.
@@ -29,22 +45,10 @@ class SpinBarrier {
       generation_.fetch_add(1, std::memory_order_release);
       return;
     }
-    for (int spins = 0; generation_.load(std::memory_order_acquire) == generation; ++spins) {
-      if (spins < kSpinsBeforeYield) {
-        pause();
-      } else {
-        std::this_thread::yield();
-      }
-    }
+    spin_until([&] { return generation_.load(std::memory_order_acquire) != generation; });
   }
 
  private:
-  static constexpr int kSpinsBeforeYield = 1 << 14;
-  static void pause() {
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_pause();
-#endif
-  }
   int threads_ = 1;
   alignas(64) std::atomic<int> count_{0};
   alignas(64) std::atomic<unsigned> generation_{0};
@@ -52,7 +56,7 @@ class SpinBarrier {
 
 // One flag per thread that others can wait for: thread t publishes "done for token" with
 // signal(t, token) (release); others spin in wait(t, token) (acquire) until it has. Tokens only
-// grow, so a flag never needs resetting. Same spin-then-yield policy as SpinBarrier.
+// grow, so a flag never needs resetting.
 class ReadyFlags {
  public:
   void reset(int threads) { flags_.reset(new Flag[threads]); }
@@ -63,19 +67,10 @@ class ReadyFlags {
     return flags_[t].token.load(std::memory_order_acquire) >= token;
   }
   void wait(int t, std::int64_t token) const {
-    for (int spins = 0; !ready(t, token); ++spins) {
-      if (spins < kSpinsBeforeYield) {
-#if defined(__x86_64__) || defined(__i386__)
-        __builtin_ia32_pause();
-#endif
-      } else {
-        std::this_thread::yield();
-      }
-    }
+    spin_until([&] { return ready(t, token); });
   }
 
  private:
-  static constexpr int kSpinsBeforeYield = 1 << 14;
   struct alignas(64) Flag {
     std::atomic<std::int64_t> token{0};
   };
