@@ -295,7 +295,8 @@ class DemBackend final : public Backend {
       const int tid = omp_get_thread_num(), threads = omp_get_num_threads();
       ThreadFlags& mine = flags_[tid];
       const std::int64_t step0 = s.step;  // s.step itself is thread 0's to update
-      for (int i = part_[tid]; i < part_[tid + 1]; ++i) kick_drift(model, s, i, step0, mine);
+      for (int i = part_[tid]; i < part_[tid + 1]; ++i)
+        kick_drift_stored(model, s, i, step0, mine);
       publish(tid, epoch_ + 1);
       barrier_.wait();
       for (int it = 0; it < n_steps; ++it) {
@@ -565,45 +566,59 @@ class DemBackend final : public Backend {
     pair_coeff_[k].inv_r_min = 1.0 / std::min(ri, rj);
   }
 
-  // Half a step of the last forces and torques on tablet i's velocity and spin.
-  void half_kick(const Model& model, State& s, int i) const {
-    const double half = 0.5 * model.dt, im = model.inv_mass[i], ii = model.inv_inertia[i];
-    const Vec3 g = model.gravity;
-    double* v = &s.vel[3 * i];
-    double* w = &s.omega[3 * i];
-    v[0] += half * (force_[3 * i] * im + g.x);
-    v[1] += half * (force_[3 * i + 1] * im + g.y);
-    v[2] += half * (force_[3 * i + 2] * im + g.z);
-    for (int d = 0; d < 3; ++d) w[d] += half * torque_[3 * i + d] * ii;
-  }
-
   // Thread t's contiguous share of n items; ascending in t, so thread order is item order, which
   // makes "the first failure" the same at every thread count.
   static std::pair<int, int> chunk(int n, int t, int threads) {
     return dem::NeighborList::chunk(n, t, threads);
   }
 
-  // First half kick and drift of tablet i; notes when it has moved far enough to need a rebuild.
-  // The force and torque have then been used: they are zeroed for the next step's sums.
-  void kick_drift(const Model& model, State& s, int i, std::int64_t step, ThreadFlags& flags) {
-    half_kick(model, s, i);
-    for (int d = 0; d < 3; ++d) force_[3 * i + d] = torque_[3 * i + d] = 0;
-    double* x = &s.pos[3 * i];
-    for (int d = 0; d < 3; ++d) x[d] += model.dt * s.vel[3 * i + d];
-    rotate_quaternion(&s.quat[4 * i], &s.omega[3 * i], model.dt, step % 16 == 0);
-    if (neighbors_.moved_beyond_skin(i, x)) flags.rebuild = true;
+  // Half a step of force f and torque t on tablet i's velocity and spin, stored and returned.
+  // Callers pass values they hold in registers and go on with the returned ones: loading back
+  // what was just stored element by element, in wider loads, stalls on store-to-load forwarding
+  // (perf showed the quaternion update waiting on the spin written just before it).
+  struct Kicked {
+    Vec3 v, w;
+  };
+  Kicked half_kick(const Model& model, State& s, int i, const Vec3& f, const Vec3& t) const {
+    const double half = 0.5 * model.dt, im = model.inv_mass[i], ii = model.inv_inertia[i];
+    const Vec3 v = Vec3::load(&s.vel[3 * i]) + (f * im + model.gravity) * half;
+    const Vec3 w = Vec3::load(&s.omega[3 * i]) + t * half * ii;
+    v.store(&s.vel[3 * i]);
+    w.store(&s.omega[3 * i]);
+    return {v, w};
   }
 
-  // Tablet i once its sums are complete: the second half kick and the instability guard
+  // First half kick and drift of tablet i with force f and torque t; notes when it has moved far
+  // enough to need a rebuild. The forces have then been used: force_ and torque_ are zeroed for
+  // the next step's sums.
+  void kick_drift(const Model& model, State& s, int i, std::int64_t step, const Vec3& f,
+                  const Vec3& t, ThreadFlags& flags) {
+    const Kicked k = half_kick(model, s, i, f, t);
+    Vec3{}.store(&force_[3 * i]);
+    Vec3{}.store(&torque_[3 * i]);
+    const Vec3 x = Vec3::load(&s.pos[3 * i]) + k.v * model.dt;
+    x.store(&s.pos[3 * i]);
+    const double w[3] = {k.w.x, k.w.y, k.w.z}, xs[3] = {x.x, x.y, x.z};
+    rotate_quaternion(&s.quat[4 * i], w, model.dt, step % 16 == 0);
+    if (neighbors_.moved_beyond_skin(i, xs)) flags.rebuild = true;
+  }
+  // The same from the forces stored at the end of the previous call (or by init).
+  void kick_drift_stored(const Model& model, State& s, int i, std::int64_t step,
+                         ThreadFlags& flags) {
+    kick_drift(model, s, i, step, Vec3::load(&force_[3 * i]), Vec3::load(&torque_[3 * i]), flags);
+  }
+
+  // Tablet i once its sums (f, t) are complete: the second half kick and the instability guard
   // (excessive wall overlap, a non-finite value, outside the drum).
-  void finish_tablet(const Model& model, State& s, int i, double wall_worst, ThreadFlags& flags) {
-    half_kick(model, s, i);
+  void finish_tablet(const Model& model, State& s, int i, const Vec3& f, const Vec3& t,
+                     double wall_worst, ThreadFlags& flags) {
+    const Vec3 v = half_kick(model, s, i, f, t).v;
     flags.max_overlap = std::max(flags.max_overlap, wall_worst);
-    Failure f;
+    Failure fail;
     if (wall_worst > model.max_overlap) {
-      f = {1, i, -1, wall_worst};
+      fail = {1, i, -1, wall_worst};
     } else {
-      const Vec3 x = s.position(i), v = s.velocity(i);
+      const Vec3 x = s.position(i);
       const bool finite = std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z);
       bool outside = false;
       if (model.drum_enabled) {
@@ -612,10 +627,10 @@ class DemBackend final : public Backend {
           outside = outside || std::abs(x.z) > model.drum_half_length;
       }
       if (finite && !outside) return;
-      f = {finite ? 3 : 2, i, -1, 0};
+      fail = {finite ? 3 : 2, i, -1, 0};
     }
-    f.key = failure_key(i, -1);  // after all of i's pairs
-    if (f.key < flags.failure.key) flags.failure = f;
+    fail.key = failure_key(i, -1);  // after all of i's pairs
+    if (fail.key < flags.failure.key) flags.failure = fail;
   }
 
   // dq/dt = 1/2 (0, w) (x) q, first order. The step grows |q|^2 by 1 + (w dt/2)^2 (< 1e-4 for
@@ -771,11 +786,13 @@ class DemBackend final : public Backend {
         Vec3 fi = Vec3::load(&force_[3 * i]), ti = Vec3::load(&torque_[3 * i]);
         double wall_worst = 0;
         add_walls(model, s, i, fi, ti, wall_worst);
-        fi.store(&force_[3 * i]);
-        ti.store(&torque_[3 * i]);
-        if (mode == Sweep::kForces) continue;
-        finish_tablet(model, s, i, wall_worst, flags);
-        if (mode == Sweep::kFinishAndNext) kick_drift(model, s, i, step, flags);
+        if (mode != Sweep::kForces) finish_tablet(model, s, i, fi, ti, wall_worst, flags);
+        if (mode == Sweep::kFinishAndNext) {
+          kick_drift(model, s, i, step, fi, ti, flags);
+        } else {  // kept for the next call's first half kick
+          fi.store(&force_[3 * i]);
+          ti.store(&torque_[3 * i]);
+        }
       }
     }
     return waited;
