@@ -1,14 +1,20 @@
 // DEM kernel throughput: particle-steps per second of the rotation phase of a scene, at several
 // thread counts measured side by side in one process, from one shared settled packing.
 //
-//   drumsim_bench [SCENE] [--seconds S] [--threads 1,2] [--set key=value]...
+//   drumsim_bench [SCENE] [--seconds S] [--threads 1,2] [--independent N] [--set key=value]...
 //
 // Prints one line per thread count and the speed-up against the first, plus a JSON line.
+// A thread count written "iN" (e.g. --threads 1,2,i2) runs N independent 1-thread simulations
+// of the scene at the same time, one per std::thread, and reports their summed rate: what the
+// machine gives N threads that never wait for each other, the ceiling for an N-thread run (on a
+// VM whose vCPUs run at different speeds it is below N times the 1-thread figure).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "backends/backend.h"
@@ -29,13 +35,15 @@ int main(int argc, char** argv) {
     } else if (a == "--threads" && k + 1 < argc) {
       threads.clear();
       std::stringstream ss(argv[++k]);
-      for (std::string t; std::getline(ss, t, ',');) threads.push_back(std::atoi(t.c_str()));
+      for (std::string t; std::getline(ss, t, ',');)  // "iN" -> -N: N independent runs
+        threads.push_back(t[0] == 'i' ? -std::atoi(t.c_str() + 1) : std::atoi(t.c_str()));
     } else if (a == "--set" && k + 1 < argc) {
       sets.push_back(argv[++k]);
     } else if (a[0] != '-') {
       scene_path = a;
     } else {
-      std::fprintf(stderr, "usage: drumsim_bench [SCENE] [--seconds S] [--threads 1,2] [--set k=v]\n");
+      std::fprintf(stderr,
+                   "usage: drumsim_bench [SCENE] [--seconds S] [--threads 1,2,i2] [--set k=v]\n");
       return 2;
     }
   }
@@ -48,22 +56,43 @@ int main(int argc, char** argv) {
     double base = 0;
     std::string json = "{\"scene\":\"" + scene.name + "\",\"n\":" + std::to_string(p.model.n) +
                        ",\"dt\":" + std::to_string(p.model.dt) + ",\"runs\":[";
+    // Runs `copies` simulations at once, each on its own backend with `threads` threads; returns
+    // the summed rate (particle-steps/s) and each copy's wall time.
+    auto timed_runs = [&](int threads, int copies) {
+      std::vector<double> wall(copies);
+      auto run = [&](int c) {
+        BackendOptions o;
+        o.threads = threads;
+        auto dem = make_backend("dem", o);
+        State s = p.state;
+        dem->init(p.model, s);
+        const auto t0 = std::chrono::steady_clock::now();
+        dem->step(p.model, s, steps);
+        wall[c] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      };
+      std::vector<std::thread> team;
+      for (int c = 1; c < copies; ++c) team.emplace_back(run, c);
+      run(0);
+      for (std::thread& t : team) t.join();
+      double rate = 0;
+      for (double w : wall) rate += p.model.n * static_cast<double>(steps) / w;
+      return std::make_pair(rate, wall);
+    };
     for (std::size_t k = 0; k < threads.size(); ++k) {
-      BackendOptions o;
-      o.threads = threads[k];
-      auto dem = make_backend("dem", o);
-      State s = p.state;
-      dem->init(p.model, s);
-      const auto t0 = std::chrono::steady_clock::now();
-      dem->step(p.model, s, steps);
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double rate = p.model.n * static_cast<double>(steps) / wall;
+      const bool independent = threads[k] < 0;
+      const int count = independent ? -threads[k] : threads[k];
+      const auto [rate, walls] = independent ? timed_runs(1, count) : timed_runs(count, 1);
+      const double wall = *std::max_element(walls.begin(), walls.end());
       if (k == 0) base = rate;
-      std::printf("dem threads=%d  wall %.3f s  %.3f M particle-steps/s  speed-up x%.2f\n",
-                  threads[k], wall, rate * 1e-6, rate / base);
-      json += std::string(k ? "," : "") + "{\"threads\":" + std::to_string(threads[k]) +
-              ",\"wall_s\":" + std::to_string(wall) +
+      std::string each;
+      for (std::size_t c = 0; independent && c < walls.size(); ++c)
+        each += (c ? ", " : "  (each: ") + std::to_string(p.model.n * steps / walls[c] * 1e-6).substr(0, 5) +
+                (c + 1 == walls.size() ? ")" : "");
+      std::printf("dem %s=%d  wall %.3f s  %.3f M particle-steps/s  speed-up x%.2f%s\n",
+                  independent ? "independent" : "threads", count, wall, rate * 1e-6, rate / base,
+                  each.c_str());
+      json += std::string(k ? "," : "") + "{\"" + (independent ? "independent" : "threads") +
+              "\":" + std::to_string(count) + ",\"wall_s\":" + std::to_string(wall) +
               ",\"particle_steps_per_s\":" + std::to_string(rate) + "}";
     }
     std::printf("%s]}\n", json.c_str());
