@@ -79,12 +79,9 @@ inline std::int64_t failure_key(int i, int sub) {
   return (static_cast<std::int64_t>(i) << 32) + static_cast<std::uint32_t>(sub);
 }
 
-// A cross pair's result, one cache line each.
-struct alignas(64) PairOut {
-  double force[3];   // on the pair's owner
-  double couple[3];  // n x F_t
-  bool touching;
-};
+// A touching cross pair's result in cross_result_: the force on the pair's owner, then the
+// couple n x F_t.
+constexpr int kCrossResult = 6;
 
 // Touching pairs in structure-of-arrays form for the vectorised contact kernel (contact_batch),
 // and the pairs of a sweep in pair order (pending: computed here, or a cross pair). kBatch slots;
@@ -93,7 +90,8 @@ constexpr int kBatch = 32;
 struct Pending {
   int k, i, j;
   int slot;   // its slot in the batch, or -1: a cross pair computed by the next thread
-  int cross;  // its slot in the cross-pair buffer (cross pairs)
+  int cross;  // cross pairs: computed here (slot >= 0), the cross-pair slot c (its spring);
+              // computed by the next thread (slot -1), its result's index in cross_result_
 };
 struct alignas(64) ContactBatch {  // own cache lines: written per pair by one thread
   // In: offset d = x_j - x_i, |d|^2, r_i + r_j; v_i - v_j; w_i r_i + w_j r_j; the spring (also
@@ -686,7 +684,8 @@ class DemBackend final : public Backend {
       const Pending& q = b.pending[p];
       const int e = q.slot;
       if (e < 0) {
-        use(q, Vec3::load(cross_out_[q.cross].force), Vec3::load(cross_out_[q.cross].couple));
+        const double* out = &cross_result_[kCrossResult * static_cast<std::size_t>(q.cross)];
+        use(q, Vec3::load(out), Vec3::load(out + 3));
         continue;
       }
       double* hist = q.cross >= 0 ? &cross_hist_[3 * static_cast<std::size_t>(q.cross)]
@@ -710,16 +709,18 @@ class DemBackend final : public Backend {
   void cross_pairs(const Model& model, const State& s, int t, int c0, int c1,
                    ThreadFlags& flags) {
     ContactBatch& b = *batches_[t];
-    auto store = [this](const Pending& q, const Vec3& f, const Vec3& couple) {
-      PairOut& out = cross_out_[q.cross];
-      f.store(out.force);
-      couple.store(out.couple);
-      out.touching = true;
+    // The touching ones' results packed in pair order from c0 (flush hands them over in order):
+    // the thread that reads them gets a few dense cache lines, not one per pair.
+    std::size_t result = c0;
+    auto store = [this, &result](const Pending&, const Vec3& f, const Vec3& couple) {
+      double* out = &cross_result_[kCrossResult * result++];
+      f.store(out);
+      couple.store(out + 3);
     };
     for (int c = c0; c < c1; ++c) {
       const int k = cross_[c];
-      cross_out_[c].touching = false;
-      gather_pair(model, s, k, neighbors_.first_of(k), neighbors_.partner(k), c, b);
+      cross_touching_[c] = gather_pair(model, s, k, neighbors_.first_of(k), neighbors_.partner(k),
+                                       c, b);
       if (b.full()) flush(model, b, flags, store);
     }
     flush(model, b, flags, store);
@@ -746,11 +747,14 @@ class DemBackend final : public Backend {
     // The cross pairs of lower threads are the first terms of this thread's sums, and none of
     // this thread's tablets may move before they are computed (they read them).
     for (int u = 0; u < t; ++u) wait_for(u);
-    for (int c = 0; c < cross_begin_[t]; ++c) {
-      const PairOut& out = cross_out_[c];
-      const int j = neighbors_.partner(cross_[c]);
-      if (!out.touching || j < first || j >= last) continue;
-      subtract_from_partner(model, j, Vec3::load(out.force), Vec3::load(out.couple));
+    for (int u = 0; u < t; ++u) {
+      std::size_t result = cross_begin_[u];  // thread u's results are packed from here
+      for (int c = cross_begin_[u]; c < cross_begin_[u + 1]; ++c) {
+        if (!cross_touching_[c]) continue;
+        const double* out = &cross_result_[kCrossResult * result++];
+        const int j = neighbors_.partner(cross_[c]);
+        if (j >= first && j < last) subtract_from_partner(model, j, Vec3::load(out), Vec3::load(out + 3));
+      }
     }
     ContactBatch& b = *batches_[t];
     auto accumulate = [this, &model](const Pending& q, const Vec3& f, const Vec3& couple) {
@@ -761,7 +765,7 @@ class DemBackend final : public Backend {
       fi[0] += f.x; fi[1] += f.y; fi[2] += f.z;
       ti[0] += couple.x * ri; ti[1] += couple.y * ri; ti[2] += couple.z * ri;
     };
-    int next_cross = cross_begin_[t];
+    int next_cross = cross_begin_[t], next_result = cross_begin_[t];
     bool own_cross_ready = cross_begin_[t] == cross_begin_[t + 1];
     for (int b0 = first; b0 < last; b0 += kBlock) {
       const int b1 = std::min(last, b0 + kBlock);
@@ -774,7 +778,7 @@ class DemBackend final : public Backend {
           const int j = neighbors_.partner(k);
           if (j >= last) {  // a cross pair, computed by thread t + 1
             const int c = next_cross++;
-            if (cross_out_[c].touching) b.pending[b.np++] = {k, i, j, -1, c};
+            if (cross_touching_[c]) b.pending[b.np++] = {k, i, j, -1, next_result++};
           } else {
             gather_pair(model, s, k, i, j, -1, b);
           }
@@ -869,7 +873,10 @@ class DemBackend final : public Backend {
     for (int r = 0; r < threads; ++r)
       if (cross_begin_[r] < cross_begin_[r + 1])
         first_cross_row_[r] = neighbors_.first_of(cross_[cross_begin_[r]]);
-    if (cross_out_.size() < cross_.size()) cross_out_.resize(cross_.size() + cross_.size() / 4);
+    if (cross_touching_.size() < cross_.size()) {
+      cross_touching_.resize(cross_.size() + cross_.size() / 4);
+      cross_result_.resize(kCrossResult * cross_touching_.size());
+    }
     // The cross pairs' springs move to a buffer of their own for the steps until the next build:
     // the thread that computes them is not the one whose rows hold them, and two threads writing
     // neighbouring springs would share cache lines.
@@ -989,7 +996,9 @@ class DemBackend final : public Backend {
   std::vector<int> first_cross_row_;      // thread t's first row with a cross pair (or n)
   std::vector<int> cross_begin_;          // thread t's own cross pairs start at cross_begin_[t]
   std::vector<double> cross_hist_;        // the cross pairs' springs between builds (3 each)
-  std::vector<PairOut> cross_out_;        // (cross pairs)
+  std::vector<unsigned char> cross_touching_;  // per cross pair: touching in this step
+  std::vector<double> cross_result_;      // the touching ones' results (kCrossResult each),
+                                          // packed from cross_begin_[t] for thread t's
   std::vector<std::unique_ptr<ContactBatch>> batches_;  // per thread
   std::vector<ContactCoefficients> pair_coeff_;  // (pairs, or 1 when same_tablets_)
   bool same_tablets_ = false;             // all tablets have the same radius and mass
