@@ -86,16 +86,22 @@ done
 
 # The DEM kernel on the same scene in the same run, for the ratio (bench/bench_dem.cpp; its own
 # settled packing, same auto dt; REPEAT interleaved runs per thread count, the fastest counts).
-# DEM_BENCH=0 skips it.
+# With P > 1 processes in the list, each round also runs P independent 1-thread simulations at
+# once ("iP"): what this machine gives P threads that never wait for each other, the ceiling the
+# P-thread figure is printed against. DEM_BENCH=0 skips it.
 dem_bench=${DEM_BENCH_BIN:-$here/build/bench/drumsim_bench}
 if [ "${DEM_BENCH:-1}" = 1 ] && [ -x "$dem_bench" ]; then
-  threads=$(for ((r = 1; r <= repeat; r++)); do echo $procs_list; done | tr ' \n' ',,' | sed 's/,*$//')
+  max_procs=$(echo $procs_list | tr ' ' '\n' | sort -n | tail -1)
+  round="$procs_list"
+  [ "$max_procs" -gt 1 ] && round="$round i$max_procs"
+  threads=$(for ((r = 1; r <= repeat; r++)); do echo $round; done | tr ' \n' ',,' | sed 's/,*$//')
   echo "# DEM kernel, same scene and dt ($(basename "$dem_bench") --seconds $duration --threads $threads):"
   "$dem_bench" "$scene" --seconds "$duration" --threads "$threads" | tee "$work/dem.txt"
   echo "# Ratios (fastest runs; LIGGGHTS by loop time): DEM at T threads / LIGGGHTS at P processes"
   printf "%-10s %8s %10s %10s %8s\n" walls "T vs P" "DEM M/s" "LIG M/s" ratio
   awk 'FNR == NR { if ($1 != "#" && $1 != "walls") lig[$1 " " $2] = $7; next }
        /^dem threads=/ { split($2, a, "="); t = a[2]; if ($6 > dem[t]) dem[t] = $6 }
+       /^dem independent=/ { split($2, a, "="); ind_n = a[2]; if ($6 > ind) ind = $6 }
        END {
          for (k in lig) {
            split(k, w, " "); p = w[2]
@@ -103,5 +109,8 @@ if [ "${DEM_BENCH:-1}" = 1 ] && [ -x "$dem_bench" ]; then
              printf "%-10s %4d vs %d %10.3f %10.3f %7.2fx\n", w[1], t, p, dem[t], lig[k], dem[t] / lig[k]
          }
          if (dem[1] > 0 && dem[2] > 0) printf "DEM 2 threads / 1 thread: %.2fx\n", dem[2] / dem[1]
+         if (ind > 0 && dem[ind_n] > 0)
+           printf "DEM %d independent 1-thread runs at once: %.3f M (%.2fx 1 thread); %d threads reach %.0f %% of it\n",
+                  ind_n, ind, ind / dem[1], ind_n, 100 * dem[ind_n] / ind
        }' "$work/liggghts.txt" "$work/dem.txt" | sort
 fi
