@@ -709,6 +709,9 @@ class DemBackend final : public Backend {
   void cross_pairs(const Model& model, const State& s, int t, int c0, int c1,
                    ThreadFlags& flags) {
     ContactBatch& b = *batches_[t];
+    // The owner's rows with cross pairs were written by its core at the end of the last step:
+    // ask for all their lines at once rather than miss on them one by one.
+    prefetch_boundary(s, first_cross_row_[t - 1], part_[t], false);
     // The touching ones' results packed in pair order from c0 (flush hands them over in order):
     // the thread that reads them gets a few dense cache lines, not one per pair.
     std::size_t result = c0;
@@ -772,6 +775,13 @@ class DemBackend final : public Backend {
       if (!own_cross_ready && b1 > first_cross_row_[t]) {  // this block has the first of them
         wait_for(t);
         own_cross_ready = true;
+        // Thread t + 1 has read these rows and written the results: take the rows' lines
+        // back for writing, and fetch the results, all at once.
+        prefetch_boundary(s, first_cross_row_[t], last, true);
+        prefetch_lines(cross_touching_.data() + cross_begin_[t],
+                       cross_touching_.data() + cross_begin_[t + 1], false);
+        prefetch_lines(cross_result_.data() + kCrossResult * cross_begin_[t],
+                       cross_result_.data() + kCrossResult * cross_begin_[t + 1], false);
       }
       for (int i = b0; i < b1; ++i) {
         for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k) {
@@ -800,6 +810,28 @@ class DemBackend final : public Backend {
       }
     }
     return waited;
+  }
+
+  // Prefetches every cache line of [begin, end), for writing or for reading.
+  template <class T>
+  static void prefetch_lines(const T* begin, const T* end, bool write) {
+    const auto* p = reinterpret_cast<const char*>(reinterpret_cast<std::uintptr_t>(begin) &
+                                                  ~std::uintptr_t{63});
+    const auto* e = reinterpret_cast<const char*>(end);
+    if (write) {  // PREFETCHW (GCC emits a read prefetch for rw = 1 unless -mprfchw)
+#if defined(__x86_64__)
+      for (; p < e; p += 64) asm volatile("prefetchw %0" : : "m"(*p));
+#else
+      for (; p < e; p += 64) __builtin_prefetch(p, 1);
+#endif
+    } else {
+      for (; p < e; p += 64) __builtin_prefetch(p, 0);
+    }
+  }
+  // The lines of rows [first, last) that the next thread reads for the cross pairs.
+  static void prefetch_boundary(const State& s, int first, int last, bool write) {
+    for (const std::vector<double>* a : {&s.pos, &s.vel, &s.omega})
+      prefetch_lines(a->data() + 3 * first, a->data() + 3 * last, write);
   }
 
   // Newton's third law: -force on partner j, and the couple with the same sign, times R_j.
