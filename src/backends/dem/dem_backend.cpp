@@ -712,6 +712,10 @@ class DemBackend final : public Backend {
     // The owner's rows with cross pairs were written by its core at the end of the last step:
     // ask for all their lines at once rather than miss on them one by one.
     prefetch_boundary(s, first_cross_row_[t - 1], part_[t], false);
+    // and the flags and results it is about to write, which the owner read last step
+    prefetch_lines(cross_touching_.data() + c0, cross_touching_.data() + c1, true);
+    prefetch_lines(cross_result_.data() + kCrossResult * c0,
+                   cross_result_.data() + kCrossResult * c1, true);
     // The touching ones' results packed in pair order from c0 (flush hands them over in order):
     // the thread that reads them gets a few dense cache lines, not one per pair.
     std::size_t result = c0;
