@@ -8,7 +8,10 @@
 // of the scene at the same time, one per std::thread, and reports their summed rate: what the
 // machine gives N threads that never wait for each other, the ceiling for an N-thread run (on a
 // VM whose vCPUs run at different speeds it is below N times the 1-thread figure).
+// With more than one thread it also prints the cross-core round trip of a cache line before and
+// after the runs (see cross_core_round_trip_ns).
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +24,37 @@
 #include "core/error.h"
 #include "io/scene_io.h"
 #include "sim/prepare.h"
+
+namespace {
+
+// Round trip of one cache line between two threads (two spinning std::threads, so on two
+// vCPUs), in ns, median of 5 rounds of 20,000. What a boundary tablet's data costs to change
+// cores; on a VM it moves with where the host puts the vCPUs, and with it the 2-thread figure.
+double cross_core_round_trip_ns() {
+  constexpr int kTrips = 20000;
+  std::vector<double> rounds;
+  for (int r = 0; r < 5; ++r) {
+    alignas(64) std::atomic<int> line{0};
+    std::thread other([&line] {
+      for (int k = 0; k < kTrips; ++k) {
+        while (line.load(std::memory_order_acquire) != 2 * k + 1) {}
+        line.store(2 * k + 2, std::memory_order_release);
+      }
+    });
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < kTrips; ++k) {
+      line.store(2 * k + 1, std::memory_order_release);
+      while (line.load(std::memory_order_acquire) != 2 * k + 2) {}
+    }
+    rounds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+                     kTrips * 1e9);
+    other.join();
+  }
+  std::sort(rounds.begin(), rounds.end());
+  return rounds[rounds.size() / 2];
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace drumsim;
@@ -53,6 +87,8 @@ int main(int argc, char** argv) {
     const int steps = static_cast<int>(seconds / p.model.dt);
     std::printf("scene %s: %d tablets, dt = %.3g s, %d steps (%.2f s simulated) per run\n",
                 scene.name.c_str(), p.model.n, p.model.dt, steps, steps * p.model.dt);
+    const bool threaded = std::any_of(threads.begin(), threads.end(), [](int t) { return t != 1; });
+    if (threaded) std::printf("cross-core round trip before: %.0f ns\n", cross_core_round_trip_ns());
     double base = 0;
     std::string json = "{\"scene\":\"" + scene.name + "\",\"n\":" + std::to_string(p.model.n) +
                        ",\"dt\":" + std::to_string(p.model.dt) + ",\"runs\":[";
@@ -95,6 +131,7 @@ int main(int argc, char** argv) {
               "\":" + std::to_string(count) + ",\"wall_s\":" + std::to_string(wall) +
               ",\"particle_steps_per_s\":" + std::to_string(rate) + "}";
     }
+    if (threaded) std::printf("cross-core round trip after: %.0f ns\n", cross_core_round_trip_ns());
     std::printf("%s]}\n", json.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "drumsim_bench: %s\n", e.what());
