@@ -52,9 +52,9 @@ PairSet listed(NeighborList& list, const Cloud& c, double skin, bool in_cell_ord
   const int n = static_cast<int>(c.radius.size());
   const double r_max = *std::max_element(c.radius.begin(), c.radius.end());
   list.build_begin(n, c.pos.data(), r_max, skin, 1, in_cell_order);
-  list.build_search(0, 1, n, c.pos.data(), c.radius.data());
+  list.build_search(0, 0, n, c.pos.data(), c.radius.data());
   list.build_assemble(n);
-  list.build_fill(0, 1, n, nullptr);
+  list.build_fill(0, 0, n, nullptr);
   list.build_finish(n, c.pos.data());
   PairSet pairs;
   for (int i = 0; i < n; ++i)

@@ -426,8 +426,10 @@ class DemBackend final : public Backend {
     if (tid > 0) store_cross_springs(cross_begin_[tid - 1], cross_begin_[tid]);
     if (tid == 0) neighbors_.cell_order(n, w_.pos.data(), m_.r_max, skin_, new_order_);
     barrier_.wait();
-    // Each thread moves the rows it will own, so they start out in its core's cache.
-    const auto [first, last] = chunk(n, tid, threads);
+    // Each thread moves, searches and fills the rows it will most likely own after this build:
+    // its rows of the last split (tablets move little between builds), so they start out in its
+    // core's cache. An equal split when there is none.
+    const auto [first, last] = build_rows(tid, threads);
     const auto arrays = per_tablet_arrays();
     for (std::size_t a = 0; a < arrays.size(); ++a)
       permute_rows(*arrays[a].values, arrays[a].width, scratch_double_[a], first, last);
@@ -442,14 +444,14 @@ class DemBackend final : public Backend {
     }
     barrier_.wait();
     update_wall_coefficients(first, last);  // read only after the last barrier below
-    neighbors_.build_search(tid, threads, n, w_.pos.data(), m_.radius.data());
+    neighbors_.build_search(tid, first, last, w_.pos.data(), m_.radius.data());
     barrier_.wait();
     if (tid == 0) {
       neighbors_.build_assemble(n);
       grow_pair_buffers();
     }
     barrier_.wait();
-    neighbors_.build_fill(tid, threads, n, new_order_.data());
+    neighbors_.build_fill(tid, first, last, new_order_.data());
     barrier_.wait();
     if (tid == 0) neighbors_.build_finish(n, w_.pos.data());
     const auto [pair_first, pair_last] = chunk(neighbors_.pair_count(), tid, threads);
@@ -458,6 +460,15 @@ class DemBackend final : public Backend {
     // batches copy it.
     if (tid == 0) partition(threads);
     barrier_.wait();
+  }
+
+  // Thread tid's rows in a build: its share of the last split when that split is for this many
+  // threads, else chunk(). Read by all threads before thread 0's partition() changes part_ (the
+  // build's barriers order them).
+  std::pair<int, int> build_rows(int tid, int threads) const {
+    if (static_cast<int>(part_.size()) == threads + 1 && part_[threads] == m_.n)
+      return {part_[tid], part_[tid + 1]};
+    return chunk(m_.n, tid, threads);
   }
 
   // Rows [first, last) of v (n x width) reordered into out: row k is old row new_order_[k].

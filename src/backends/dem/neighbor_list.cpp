@@ -77,14 +77,13 @@ void NeighborList::build_begin(int n, const double* pos, double r_max, double sk
   thread_partners_.resize(threads);
 }
 
-void NeighborList::build_search(int t, int threads, int n, const double* pos,
+void NeighborList::build_search(int t, int first, int last, const double* pos,
                                 const double* radius) {
   // Pairs within r_i + r_j + skin of thread t's tablets, in cell-scan order; start_[i + 1]
   // holds i's count until build_assemble.
   const int* dims = grid_dims_;
   std::vector<int>& out = thread_partners_[t].v;
   out.clear();
-  const auto [first, last] = chunk(n, t, threads);
   if (sorted_) {
     search_sorted(first, last, pos, radius, out);
     return;
@@ -166,8 +165,7 @@ void NeighborList::build_assemble(int n) {
   first_.resize(start_[n]);
 }
 
-void NeighborList::build_fill(int t, int threads, int n, const int* old_index) {
-  const auto [first, last] = chunk(n, t, threads);
+void NeighborList::build_fill(int t, int first, int last, const int* old_index) {
   if (first == last) return;
   const std::vector<int>& mine = thread_partners_[t].v;
   std::copy(mine.begin(), mine.end(), partner_.begin() + start_[first]);

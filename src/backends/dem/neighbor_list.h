@@ -28,16 +28,16 @@ class NeighborList {
   // Builds the list for positions pos (n x 3) and radii, carrying history over from the old list,
   // in phases for `threads` threads that separate the phases by barriers (one thread: call them
   // in order): begin (one thread) | search (all) | assemble (one) | fill (all) | finish (one).
-  // Thread t handles the contiguous tablet share chunk(n, t, threads), so the list is the same
-  // at every thread count. old_index[i] = the index tablet i had when the old list was built
+  // Thread t handles tablets [first, last): the threads' ranges ascend in t and cover [0, n)
+  // (e.g. chunk(n, t, threads)); the list is the same for any split. old_index[i] = the index tablet i had when the old list was built
   // (nullptr: unchanged).
   // in_cell_order: the tablets were renumbered by cell_order() on these positions just before
   // (the grid is then reused instead of binning again).
   void build_begin(int n, const double* pos, double r_max, double skin, int threads,
                    bool in_cell_order);
-  void build_search(int t, int threads, int n, const double* pos, const double* radius);
+  void build_search(int t, int first, int last, const double* pos, const double* radius);
   void build_assemble(int n);
-  void build_fill(int t, int threads, int n, const int* old_index);
+  void build_fill(int t, int first, int last, const int* old_index);
   void build_finish(int n, const double* pos);
 
   // Thread t's contiguous share [first, last) of n items, ascending in t.
