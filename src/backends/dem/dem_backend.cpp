@@ -293,8 +293,10 @@ class DemBackend final : public Backend {
       const int tid = omp_get_thread_num(), threads = omp_get_num_threads();
       ThreadFlags& mine = flags_[tid];
       const std::int64_t step0 = s.step;  // s.step itself is thread 0's to update
-      for (int i = part_[tid]; i < part_[tid + 1]; ++i)
-        kick_drift_stored(model, s, i, step0, mine);
+      for (int i = part_[tid]; i < part_[tid + 1]; ++i) {  // the first half kick and drift
+        const Kick k = half_kick(model, i, Vec3::load(&force_[3 * i]), Vec3::load(&torque_[3 * i]));
+        drift(model, s, i, step0, s.velocity(i) + k.dv, Vec3::load(&s.omega[3 * i]) + k.dw, mine);
+      }
       publish(tid, epoch_ + 1);
       barrier_.wait();
       for (int it = 0; it < n_steps; ++it) {
@@ -581,47 +583,39 @@ class DemBackend final : public Backend {
     return dem::NeighborList::chunk(n, t, threads);
   }
 
-  // Half a step of force f and torque t on tablet i's velocity and spin, stored and returned.
-  // Callers pass values they hold in registers and go on with the returned ones: loading back
-  // what was just stored element by element, in wider loads, stalls on store-to-load forwarding
-  // (perf showed the quaternion update waiting on the spin written just before it).
-  struct Kicked {
-    Vec3 v, w;
+  // Half a step's velocity and spin increments of force f and torque t on tablet i. Velocity
+  // Verlet adds them twice per force evaluation (the step's second half kick and the next
+  // step's first), so they are computed once and both kicks happen in registers: loading back
+  // what was just stored element by element, in wider loads, stalls on store-to-load
+  // forwarding (perf showed ~7 % of the step there).
+  struct Kick {
+    Vec3 dv, dw;
   };
-  Kicked half_kick(const Model& model, State& s, int i, const Vec3& f, const Vec3& t) const {
-    const double half = 0.5 * model.dt, im = model.inv_mass[i], ii = model.inv_inertia[i];
-    const Vec3 v = Vec3::load(&s.vel[3 * i]) + (f * im + model.gravity) * half;
-    const Vec3 w = Vec3::load(&s.omega[3 * i]) + t * half * ii;
+  static Kick half_kick(const Model& model, int i, const Vec3& f, const Vec3& t) {
+    const double half = 0.5 * model.dt;
+    return {(f * model.inv_mass[i] + model.gravity) * half, t * half * model.inv_inertia[i]};
+  }
+
+  // Tablet i with velocity v and spin w after the next step's first half kick: stores them,
+  // drifts and rotates it, and notes when it has moved far enough to need a rebuild. The
+  // forces have then been used: force_ and torque_ are zeroed for the next step's sums.
+  void drift(const Model& model, State& s, int i, std::int64_t step, const Vec3& v,
+             const Vec3& w, ThreadFlags& flags) {
     v.store(&s.vel[3 * i]);
     w.store(&s.omega[3 * i]);
-    return {v, w};
-  }
-
-  // First half kick and drift of tablet i with force f and torque t; notes when it has moved far
-  // enough to need a rebuild. The forces have then been used: force_ and torque_ are zeroed for
-  // the next step's sums.
-  void kick_drift(const Model& model, State& s, int i, std::int64_t step, const Vec3& f,
-                  const Vec3& t, ThreadFlags& flags) {
-    const Kicked k = half_kick(model, s, i, f, t);
     Vec3{}.store(&force_[3 * i]);
     Vec3{}.store(&torque_[3 * i]);
-    const Vec3 x = Vec3::load(&s.pos[3 * i]) + k.v * model.dt;
+    const Vec3 x = Vec3::load(&s.pos[3 * i]) + v * model.dt;
     x.store(&s.pos[3 * i]);
-    const double w[3] = {k.w.x, k.w.y, k.w.z}, xs[3] = {x.x, x.y, x.z};
-    rotate_quaternion(&s.quat[4 * i], w, model.dt, step % 16 == 0);
+    const double ws[3] = {w.x, w.y, w.z}, xs[3] = {x.x, x.y, x.z};
+    rotate_quaternion(&s.quat[4 * i], ws, model.dt, step % 16 == 0);
     if (neighbors_.moved_beyond_skin(i, xs)) flags.rebuild = true;
   }
-  // The same from the forces stored at the end of the previous call (or by init).
-  void kick_drift_stored(const Model& model, State& s, int i, std::int64_t step,
-                         ThreadFlags& flags) {
-    kick_drift(model, s, i, step, Vec3::load(&force_[3 * i]), Vec3::load(&torque_[3 * i]), flags);
-  }
 
-  // Tablet i once its sums (f, t) are complete: the second half kick and the instability guard
-  // (excessive wall overlap, a non-finite value, outside the drum).
-  void finish_tablet(const Model& model, State& s, int i, const Vec3& f, const Vec3& t,
-                     double wall_worst, ThreadFlags& flags) {
-    const Vec3 v = half_kick(model, s, i, f, t).v;
+  // The instability guard for tablet i with velocity v at the end of its step: excessive wall
+  // overlap, a non-finite value, outside the drum.
+  void guard(const Model& model, const State& s, int i, const Vec3& v, double wall_worst,
+             ThreadFlags& flags) const {
     flags.max_overlap = std::max(flags.max_overlap, wall_worst);
     Failure fail;
     if (wall_worst > model.max_overlap) {
@@ -748,9 +742,9 @@ class DemBackend final : public Backend {
   // cross pairs it is partner of; then block by block of kBlock rows: the rows' touching pairs
   // and own cross pairs in pair order, in batches through the vectorised kernel, each force added
   // to the owner and subtracted from the partner; then each tablet's walls and, per mode, its
-  // integration. force_ and torque_ are zero on entry (kick_drift zeroed them) and hold each
-  // tablet's total on exit.
-  // token: this step's (for the cross pairs' ready flags); step: the step number kick_drift
+  // integration. force_ and torque_ are zero on entry (drift zeroed them) and hold each
+  // tablet's total on exit, unless the next step's drift followed (kFinishAndNext).
+  // token: this step's (for the cross pairs' ready flags); step: the step number drift
   // integrates into. Returns the seconds spent waiting for cross pairs.
   double sweep(const Model& model, State& s, int t, Sweep mode, std::int64_t token,
                std::int64_t step, ThreadFlags& flags) {
@@ -815,10 +809,19 @@ class DemBackend final : public Backend {
         Vec3 fi = Vec3::load(&force_[3 * i]), ti = Vec3::load(&torque_[3 * i]);
         double wall_worst = 0;
         add_walls(model, s, i, fi, ti, wall_worst);
-        if (mode != Sweep::kForces) finish_tablet(model, s, i, fi, ti, wall_worst, flags);
-        if (mode == Sweep::kFinishAndNext) {
-          kick_drift(model, s, i, step, fi, ti, flags);
-        } else {  // kept for the next call's first half kick
+        if (mode == Sweep::kForces) {
+          fi.store(&force_[3 * i]);
+          ti.store(&torque_[3 * i]);
+          continue;
+        }
+        const Kick k = half_kick(model, i, fi, ti);  // the step's second half kick
+        const Vec3 v = s.velocity(i) + k.dv, w = Vec3::load(&s.omega[3 * i]) + k.dw;
+        guard(model, s, i, v, wall_worst, flags);
+        if (mode == Sweep::kFinishAndNext) {  // and the next step's first, same forces
+          drift(model, s, i, step, v + k.dv, w + k.dw, flags);
+        } else {  // the forces are kept for the next call's first half kick
+          v.store(&s.vel[3 * i]);
+          w.store(&s.omega[3 * i]);
           fi.store(&force_[3 * i]);
           ti.store(&torque_[3 * i]);
         }
