@@ -107,11 +107,14 @@ struct alignas(64) ContactBatch {  // own cache lines: written per pair by one t
   // All tablets alike: the contact distance and coefficients are the same for every pair and
   // stay filled in (set_uniform); only the per-pair fields are written per pair.
   bool uniform = false;
+  double radius = 0, cut = 0;  // uniform: every tablet's radius, and 2 radius
   double* ptr[kFields] = {};  // field f's kBatch values, in storage
-  void set_uniform(bool on, double cut, const ContactCoefficients& c) {
+  void set_uniform(bool on, double cut_distance, const ContactCoefficients& c) {
     uniform = on;
     if (!on) return;
-    const double values[] = {cut, c.kn, c.eta_n0, c.kt0, c.eta_t0, c.mu, c.inv_r_min};
+    cut = cut_distance;
+    radius = 0.5 * cut_distance;
+    const double values[] = {cut_distance, c.kn, c.eta_n0, c.kt0, c.eta_t0, c.mu, c.inv_r_min};
     for (int f = kCut; f < kFx; ++f) std::fill(ptr[f], ptr[f] + kBatch, values[f - kCut]);
   }
   double* at(Field f) { return ptr[f]; }
@@ -656,8 +659,10 @@ class DemBackend final : public Backend {
   bool gather_pair(const Model& model, const State& s, int k, int i, int j, int cross,
                    ContactBatch& b) {
     const Vec3 d = s.position(j) - s.position(i);
-    const double ri = model.radius[i], rj = model.radius[j];
-    const double dist2 = dot(d, d), cut = ri + rj;
+    // All tablets alike: the contact distance is the batch's constant (no radius loads).
+    const double ri = b.uniform ? b.radius : model.radius[i];
+    const double rj = b.uniform ? b.radius : model.radius[j];
+    const double dist2 = dot(d, d), cut = b.uniform ? b.cut : ri + rj;
     double* hist = cross >= 0 ? &cross_hist_[3 * static_cast<std::size_t>(cross)]
                               : neighbors_.history(k);
     if (dist2 >= cut * cut) {
