@@ -295,20 +295,17 @@ class DemBackend final : public Backend {
       }  // implicit barrier
       const int tid = omp_get_thread_num(), threads = omp_get_num_threads();
       ThreadFlags& mine = flags_[tid];
-      const std::int64_t step0 = s.step;  // s.step itself is thread 0's to update
+      const std::int64_t step0 = s.step;  // s.step itself is thread 0's to update (at the end)
       for (int i = part_[tid]; i < part_[tid + 1]; ++i) {  // the first half kick and drift
         const Kick k = half_kick(model, i, Vec3::load(&force_[3 * i]), Vec3::load(&torque_[3 * i]));
         drift(model, s, i, step0, s.velocity(i) + k.dv, Vec3::load(&s.omega[3 * i]) + k.dw, mine);
       }
       publish(tid, epoch_ + 1);
       barrier_.wait();
+      int taken = 0;  // steps begun (the clock advances after the loop)
       for (int it = 0; it < n_steps; ++it) {
         const std::int64_t token = epoch_ + it + 1;
-        if (tid == 0) {
-          s.time += model.dt;
-          ++s.step;
-          s.drum_angle += model.omega * model.dt;
-        }
+        taken = it + 1;
         bool moved = false;
         for (int u = 0; u < threads; ++u)
           moved = moved ||
@@ -342,6 +339,15 @@ class DemBackend final : public Backend {
           any_failure =
               any_failure || signals_[u].failed_at.load(std::memory_order_relaxed) <= token;
         if (any_failure) break;  // every thread sees the same signals after the barrier
+      }
+      // The clock, step by step as ever (the same sums), but not during the steps: time and
+      // step share a cache line with the state's array pointers, which every thread reads.
+      if (tid == 0) {
+        for (int it = 0; it < taken; ++it) {
+          s.time += model.dt;
+          ++s.step;
+          s.drum_angle += model.omega * model.dt;
+        }
       }
     }
     epoch_ += n_steps + 1;
