@@ -10,6 +10,8 @@
 // VM whose vCPUs run at different speeds it is below N times the 1-thread figure).
 // With more than one thread it also prints the cross-core round trip of a cache line before and
 // after the runs (see cross_core_round_trip_ns).
+#include <sched.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -30,7 +32,11 @@ namespace {
 // Round trip of one cache line between two threads (two spinning std::threads, so on two
 // vCPUs), in ns, median of 5 rounds of 20,000. What a boundary tablet's data costs to change
 // cores; on a VM it moves with where the host puts the vCPUs, and with it the 2-thread figure.
+// Negative (not measured) when the process may run on fewer than two CPUs (taskset, OpenMP
+// binding): two spinning threads on one CPU would only progress by time slices.
 double cross_core_round_trip_ns() {
+  cpu_set_t cpus;
+  if (sched_getaffinity(0, sizeof cpus, &cpus) != 0 || CPU_COUNT(&cpus) < 2) return -1;
   constexpr int kTrips = 20000;
   std::vector<double> rounds;
   for (int r = 0; r < 5; ++r) {
@@ -88,7 +94,15 @@ int main(int argc, char** argv) {
     std::printf("scene %s: %d tablets, dt = %.3g s, %d steps (%.2f s simulated) per run\n",
                 scene.name.c_str(), p.model.n, p.model.dt, steps, steps * p.model.dt);
     const bool threaded = std::any_of(threads.begin(), threads.end(), [](int t) { return t != 1; });
-    if (threaded) std::printf("cross-core round trip before: %.0f ns\n", cross_core_round_trip_ns());
+    auto print_round_trip = [](const char* when) {
+      const double ns = cross_core_round_trip_ns();
+      if (ns < 0) {
+        std::printf("cross-core round trip %s: not measured (fewer than two CPUs allowed)\n", when);
+      } else {
+        std::printf("cross-core round trip %s: %.0f ns\n", when, ns);
+      }
+    };
+    if (threaded) print_round_trip("before");
     double base = 0;
     std::string json = "{\"scene\":\"" + scene.name + "\",\"n\":" + std::to_string(p.model.n) +
                        ",\"dt\":" + std::to_string(p.model.dt) + ",\"runs\":[";
@@ -131,7 +145,7 @@ int main(int argc, char** argv) {
               "\":" + std::to_string(count) + ",\"wall_s\":" + std::to_string(wall) +
               ",\"particle_steps_per_s\":" + std::to_string(rate) + "}";
     }
-    if (threaded) std::printf("cross-core round trip after: %.0f ns\n", cross_core_round_trip_ns());
+    if (threaded) print_round_trip("after");
     std::printf("%s]}\n", json.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "drumsim_bench: %s\n", e.what());
