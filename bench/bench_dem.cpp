@@ -134,10 +134,14 @@ int main(int argc, char** argv) {
       const auto [rate, walls] = independent ? timed_runs(1, count) : timed_runs(count, 1);
       const double wall = *std::max_element(walls.begin(), walls.end());
       if (k == 0) base = rate;
-      std::string each;
-      for (std::size_t c = 0; independent && c < walls.size(); ++c)
-        each += (c ? ", " : "  (each: ") + std::to_string(p.model.n * steps / walls[c] * 1e-6).substr(0, 5) +
-                (c + 1 == walls.size() ? ")" : "");
+      std::string each;  // independent runs: each copy's own rate
+      for (std::size_t c = 0; independent && c < walls.size(); ++c) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%s%.2f", c ? ", " : "  (each: ",
+                      p.model.n * steps / walls[c] * 1e-6);
+        each += buf;
+      }
+      if (!each.empty()) each += ")";
       std::printf("dem %s=%d  wall %.3f s  %.3f M particle-steps/s  speed-up x%.2f%s\n",
                   independent ? "independent" : "threads", count, wall, rate * 1e-6, rate / base,
                   each.c_str());

@@ -596,7 +596,7 @@ class DemBackend final : public Backend {
   // Verlet adds them twice per force evaluation (the step's second half kick and the next
   // step's first), so they are computed once and both kicks happen in registers: loading back
   // what was just stored element by element, in wider loads, stalls on store-to-load
-  // forwarding (perf showed ~7 % of the step there).
+  // forwarding (perf showed 5-7 % of the step on such loads).
   struct Kick {
     Vec3 dv, dw;
   };
@@ -776,7 +776,8 @@ class DemBackend final : public Backend {
         if (!cross_touching_[c]) continue;
         const double* out = &cross_result_[kCrossResult * result++];
         const int j = neighbors_.partner(cross_[c]);
-        if (j >= first && j < last) subtract_from_partner(model, j, Vec3::load(out), Vec3::load(out + 3));
+        if (j >= first && j < last)
+          subtract_from_partner(model, j, Vec3::load(out), Vec3::load(out + 3));
       }
     }
     ContactBatch& b = *batches_[t];

@@ -29,8 +29,8 @@ class NeighborList {
   // in phases for `threads` threads that separate the phases by barriers (one thread: call them
   // in order): begin (one thread) | search (all) | assemble (one) | fill (all) | finish (one).
   // Thread t handles tablets [first, last): the threads' ranges ascend in t and cover [0, n)
-  // (e.g. chunk(n, t, threads)); the list is the same for any split. old_index[i] = the index tablet i had when the old list was built
-  // (nullptr: unchanged).
+  // (e.g. chunk(n, t, threads)); the list is the same for any split. old_index[i] = the index
+  // tablet i had when the old list was built (nullptr: unchanged).
   // in_cell_order: the tablets were renumbered by cell_order() on these positions just before
   // (the grid is then reused instead of binning again).
   void build_begin(int n, const double* pos, double r_max, double skin, int threads,
