@@ -88,6 +88,7 @@ void NeighborList::build_search(int t, int first, int last, const double* pos,
     search_sorted(first, last, pos, radius, out);
     return;
   }
+  // Not in cell order: all 27 cells, keeping j > i.
   for (int i = first; i < last; ++i) {
     const std::size_t before = out.size();
     const double xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
@@ -102,14 +103,10 @@ void NeighborList::build_search(int t, int first, int last, const double* pos,
         for (int dx = -1; dx <= 1; ++dx) {
           const int x = cx + dx;
           if (x < 0 || x >= dims[0]) continue;
-          const int offset = (dz * 3 + dy) * 3 + dx;  // < 0: a cell before i's
-          if (sorted_ && offset < 0) continue;
           const int c = (z * dims[1] + y) * dims[0] + x;
-          int k = cell_start_[c];
-          if (sorted_ && offset == 0) k = i + 1;  // i's own cell: the tablets after i
-          for (; k < cell_start_[c + 1]; ++k) {
+          for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
             const int j = cell_items_[k];
-            if (!sorted_ && j <= i) continue;
+            if (j <= i) continue;
             const double cut = ri + radius[j] + skin_;
             const double ddx = pos[3 * j] - xi, ddy = pos[3 * j + 1] - yi,
                          ddz = pos[3 * j + 2] - zi;
