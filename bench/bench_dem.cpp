@@ -1,7 +1,7 @@
 // DEM kernel throughput: particle-steps per second of the rotation phase of a scene, at several
 // thread counts measured side by side in one process, from one shared settled packing.
 //
-//   drumsim_bench [SCENE] [--seconds S] [--threads 1,2] [--independent N] [--set key=value]...
+//   drumsim_bench [SCENE] [--seconds S] [--threads 1,2,i2] [--set key=value]...
 //
 // Prints one line per thread count and the speed-up against the first, plus a JSON line.
 // A thread count written "iN" (e.g. --threads 1,2,i2) runs N independent 1-thread simulations
