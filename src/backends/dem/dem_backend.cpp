@@ -284,10 +284,9 @@ class DemBackend final : public Backend {
         if (ready_threads_ != omp_get_num_threads()) {
           ready_threads_ = omp_get_num_threads();
           ready_.reset(ready_threads_);
-          signals_.reset(new StepSignals[ready_threads_]);
         }
         for (int t = 0; t < omp_get_num_threads(); ++t)
-          signals_[t].failed_at.store(INT64_MAX, std::memory_order_relaxed);
+          barrier_.payload(t).failed_at.store(INT64_MAX, std::memory_order_relaxed);
         if (static_cast<int>(times_.size()) < omp_get_num_threads())
           times_.resize(omp_get_num_threads());
         if (static_cast<int>(part_.size()) != omp_get_num_threads() + 1)
@@ -301,7 +300,7 @@ class DemBackend final : public Backend {
         drift(model, s, i, step0, s.velocity(i) + k.dv, Vec3::load(&s.omega[3 * i]) + k.dw, mine);
       }
       publish(tid, epoch_ + 1);
-      barrier_.wait();
+      barrier_.wait(tid);
       int taken = 0;  // steps begun (the clock advances after the loop)
       for (int it = 0; it < n_steps; ++it) {
         const std::int64_t token = epoch_ + it + 1;
@@ -309,10 +308,10 @@ class DemBackend final : public Backend {
         bool moved = false;
         for (int u = 0; u < threads; ++u)
           moved = moved ||
-                  signals_[u].rebuild_at[token & 1].load(std::memory_order_relaxed) == token;
+                  barrier_.payload(u).rebuild_at[token & 1].load(std::memory_order_relaxed) == token;
         const double t_start = seconds_now();
         if (moved) {
-          barrier_.wait();  // everyone has read the signals
+          barrier_.wait(tid);  // everyone has read the signals
           rebuild(tid, threads);
         }
         const double t0 = seconds_now();
@@ -327,7 +326,7 @@ class DemBackend final : public Backend {
         publish(tid, token + 1);
         const double t3 = seconds_now();
         mine.busy += (t3 - t0) - waited;
-        barrier_.wait();
+        barrier_.wait(tid);
         PhaseTimes& times = times_[tid];
         times.rebuild += t0 - t_start;
         times.cross += t1 - t0;
@@ -337,7 +336,7 @@ class DemBackend final : public Backend {
         bool any_failure = false;
         for (int u = 0; u < threads; ++u)
           any_failure =
-              any_failure || signals_[u].failed_at.load(std::memory_order_relaxed) <= token;
+              any_failure || barrier_.payload(u).failed_at.load(std::memory_order_relaxed) <= token;
         if (any_failure) break;  // every thread sees the same signals after the barrier
       }
       // The clock, step by step as ever (the same sums), but not during the steps: time and
@@ -369,10 +368,10 @@ class DemBackend final : public Backend {
   // thread already in the next step cannot change what a slower one reads for this one.
   void publish(int t, std::int64_t next) {
     ThreadFlags& f = flags_[t];
-    signals_[t].rebuild_at[next & 1].store(f.rebuild ? next : 0, std::memory_order_relaxed);
+    barrier_.payload(t).rebuild_at[next & 1].store(f.rebuild ? next : 0, std::memory_order_relaxed);
     f.rebuild = false;
-    if (f.failure.kind && signals_[t].failed_at.load(std::memory_order_relaxed) == INT64_MAX)
-      signals_[t].failed_at.store(next - 1, std::memory_order_relaxed);
+    if (f.failure.kind && barrier_.payload(t).failed_at.load(std::memory_order_relaxed) == INT64_MAX)
+      barrier_.payload(t).failed_at.store(next - 1, std::memory_order_relaxed);
   }
 
   double max_overlap_ratio() const override { return max_overlap_; }
@@ -436,7 +435,7 @@ class DemBackend final : public Backend {
     const int n = m_.n;
     if (tid > 0) store_cross_springs(cross_begin_[tid - 1], cross_begin_[tid]);
     if (tid == 0) neighbors_.cell_order(n, w_.pos.data(), m_.r_max, skin_, new_order_);
-    barrier_.wait();
+    barrier_.wait(tid);
     // Each thread moves, searches and fills the rows it will most likely own after this build:
     // its rows of the last split (tablets move little between builds), so they start out in its
     // core's cache. An equal split when there is none.
@@ -446,31 +445,31 @@ class DemBackend final : public Backend {
       permute_rows(*arrays[a].values, arrays[a].width, scratch_double_[a], first, last);
     permute_rows(w_.id, 1, scratch_int_[0], first, last);
     permute_rows(order_, 1, scratch_int_[1], first, last);
-    barrier_.wait();
+    barrier_.wait(tid);
     if (tid == 0) {
       for (std::size_t a = 0; a < arrays.size(); ++a) arrays[a].values->swap(scratch_double_[a]);
       w_.id.swap(scratch_int_[0]);
       order_.swap(scratch_int_[1]);
       neighbors_.build_begin(n, w_.pos.data(), m_.r_max, skin_, threads, true);
     }
-    barrier_.wait();
+    barrier_.wait(tid);
     update_wall_coefficients(first, last);  // read only after the last barrier below
     neighbors_.build_search(tid, first, last, w_.pos.data(), m_.radius.data());
-    barrier_.wait();
+    barrier_.wait(tid);
     if (tid == 0) {
       neighbors_.build_assemble(n);
       grow_pair_buffers();
     }
-    barrier_.wait();
+    barrier_.wait(tid);
     neighbors_.build_fill(tid, first, last, new_order_.data());
-    barrier_.wait();
+    barrier_.wait(tid);
     if (tid == 0) neighbors_.build_finish(n, w_.pos.data());
     const auto [pair_first, pair_last] = chunk(neighbors_.pair_count(), tid, threads);
     set_pair_coefficients(m_, pair_first, pair_last);
     // After thread 0's coefficients: with alike tablets the one record is thread 0's, and the
     // batches copy it.
     if (tid == 0) partition(threads);
-    barrier_.wait();
+    barrier_.wait(tid);
   }
 
   // Thread tid's rows in a build: its share of the last split when that split is for this many
@@ -1042,14 +1041,13 @@ class DemBackend final : public Backend {
   std::vector<double> force_, torque_;    // per tablet (n x 3)
   std::vector<PhaseTimes> times_;         // one per thread
   std::vector<ThreadFlags> flags_;        // one per thread (own cache line)
-  dem::SpinBarrier barrier_;
   dem::ReadyFlags ready_;                 // thread t's cross pairs are computed (by t + 1)
   int ready_threads_ = 0;
-  struct alignas(64) StepSignals {        // what a thread tells the others about a step
+  struct StepSignals {                    // what a thread tells the others about a step
     std::atomic<std::int64_t> rebuild_at[2] = {0, 0};  // by token parity: rebuild before it
     std::atomic<std::int64_t> failed_at{INT64_MAX};     // token of its first failing step
   };
-  std::unique_ptr<StepSignals[]> signals_;
+  dem::SpinBarrier<StepSignals> barrier_;  // signals travel with the arrival
   std::int64_t epoch_ = 0;                // step tokens: one per step, never reused
   std::vector<int> part_;                 // thread t sweeps tablets [part_[t], part_[t + 1])
   std::vector<double> share_;             // thread t's share of the work (sums to 1)

@@ -29,29 +29,43 @@ void spin_until(Done done) {
   }
 }
 
+// An all-to-all barrier on flags: thread t counts the barriers it has reached in a cache line of
+// its own (a plain release store: no locked instruction, which would first drain the store
+// buffer and then fetch a shared counter line from the other core) and spins until every other
+// thread's count has caught up. A thread can be at most one barrier ahead of another, so
+// "count >= mine" means "has arrived here". Each line also carries a Payload that its thread
+// writes before it arrives and the others read after they have passed: what a thread tells the
+// others about a step crosses cores on the same line as its arrival.
+template <class Payload>
 class SpinBarrier {
  public:
-  // Not thread-safe: call while no thread waits.
+  // Not thread-safe: call while no thread waits. Keeps the payloads unless `threads` changes.
   void reset(int threads) {
-    threads_ = threads;
-    count_.store(0, std::memory_order_relaxed);
+    if (threads != threads_) {
+      threads_ = threads;
+      slots_.reset(new Slot[threads]);
+    }
   }
 
-  void wait() {
+  void wait(int t) {
     if (threads_ <= 1) return;
-    const unsigned generation = generation_.load(std::memory_order_acquire);
-    if (count_.fetch_add(1, std::memory_order_acq_rel) + 1 == threads_) {
-      count_.store(0, std::memory_order_relaxed);
-      generation_.fetch_add(1, std::memory_order_release);
-      return;
-    }
-    spin_until([&] { return generation_.load(std::memory_order_acquire) != generation; });
+    const std::uint64_t arrived = slots_[t].arrived.load(std::memory_order_relaxed) + 1;
+    slots_[t].arrived.store(arrived, std::memory_order_release);
+    for (int u = 0; u < threads_; ++u)
+      if (u != t)
+        spin_until([&] { return slots_[u].arrived.load(std::memory_order_acquire) >= arrived; });
   }
+
+  Payload& payload(int t) { return slots_[t].payload; }
+  const Payload& payload(int t) const { return slots_[t].payload; }
 
  private:
-  int threads_ = 1;
-  alignas(64) std::atomic<int> count_{0};
-  alignas(64) std::atomic<unsigned> generation_{0};
+  struct alignas(64) Slot {
+    std::atomic<std::uint64_t> arrived{0};
+    Payload payload;
+  };
+  int threads_ = 0;
+  std::unique_ptr<Slot[]> slots_;
 };
 
 // One flag per thread that others can wait for: thread t publishes "done for token" with
