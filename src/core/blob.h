@@ -19,8 +19,8 @@ class BlobWriter {
     const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
     bytes_.insert(bytes_.end(), p, p + sizeof(T));
   }
-  template <typename T>
-  void put_vector(const std::vector<T>& v) {
+  template <typename T, typename A>
+  void put_vector(const std::vector<T, A>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     put<std::uint64_t>(v.size());
     const auto* p = reinterpret_cast<const std::uint8_t*>(v.data());
@@ -48,8 +48,8 @@ class BlobReader {
     pos_ += sizeof(T);
     return v;
   }
-  template <typename T>
-  void get_vector(std::vector<T>& v) {
+  template <typename T, typename A>
+  void get_vector(std::vector<T, A>& v) {
     const auto n = get<std::uint64_t>();
     if (n > (size_ - pos_) / sizeof(T)) fail();
     v.resize(n);

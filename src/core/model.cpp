@@ -74,10 +74,10 @@ void State::resize(int count) {
   for (int i = 0; i < count; ++i) quat[4 * i] = 1.0;
 }
 
-Model compile_model(const Scene& scene, const std::vector<double>& radius, double dt) {
+Model compile_model(const Scene& scene, std::span<const double> radius, double dt) {
   Model m;
   m.n = static_cast<int>(radius.size());
-  m.radius = radius;
+  m.radius.assign(radius.begin(), radius.end());
   m.mass.resize(m.n);
   m.inv_mass.resize(m.n);
   m.inv_inertia.resize(m.n);
@@ -117,10 +117,10 @@ Model compile_model(const Scene& scene, const std::vector<double>& radius, doubl
 State make_state(const TabletSet& t) {
   State s;
   s.resize(t.size());
-  s.id = t.id;
-  s.pos = t.pos;
-  s.vel = t.vel;
-  s.omega = t.omega;
+  s.id.assign(t.id.begin(), t.id.end());
+  s.pos.assign(t.pos.begin(), t.pos.end());
+  s.vel.assign(t.vel.begin(), t.vel.end());
+  s.omega.assign(t.omega.begin(), t.omega.end());
   return s;
 }
 
@@ -128,7 +128,7 @@ std::uint64_t state_hash(const State& s) {
   auto bytes = [](const auto& v) { return reinterpret_cast<const std::uint8_t*>(v.data()); };
   std::uint64_t h = fnv1a(reinterpret_cast<const std::uint8_t*>(&s.step), sizeof s.step);
   h = fnv1a(bytes(s.id), s.id.size() * sizeof(int), h);
-  for (const std::vector<double>* v : {&s.pos, &s.vel, &s.omega, &s.quat})
+  for (const PageVector<double>* v : {&s.pos, &s.vel, &s.omega, &s.quat})
     h = fnv1a(bytes(*v), v->size() * sizeof(double), h);
   return h;
 }

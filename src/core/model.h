@@ -3,9 +3,11 @@
 // Model; analysis and rendering read a State (plus Model geometry) and never see a backend.
 #pragma once
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "core/page_vector.h"
 #include "core/scene.h"
 #include "core/vec3.h"
 
@@ -38,10 +40,10 @@ PairLaw make_pair_law(const MaterialDef& a, const MaterialDef& b, double restitu
 struct Model {
   // Tablets (n): constant per-tablet properties.
   int n = 0;
-  std::vector<double> radius;       // [m] (n)
-  std::vector<double> mass;         // [kg] (n)
-  std::vector<double> inv_mass;     // [1/kg] (n)
-  std::vector<double> inv_inertia;  // solid sphere 1/(2/5 m R^2) [1/(kg m^2)] (n)
+  PageVector<double> radius;       // [m] (n)
+  PageVector<double> mass;         // [kg] (n)
+  PageVector<double> inv_mass;     // [1/kg] (n)
+  PageVector<double> inv_inertia;  // solid sphere 1/(2/5 m R^2) [1/(kg m^2)] (n)
   double r_min = 0, r_max = 0;      // [m]
 
   // Contact laws and their options.
@@ -67,11 +69,11 @@ struct Model {
 // Changing state, structure of arrays. Orientation quaternions are (w, x, y, z).
 struct State {
   int n = 0;
-  std::vector<int> id;         // user-visible tablet id (n)
-  std::vector<double> pos;     // centre, world frame [m] (n x 3)
-  std::vector<double> vel;     // [m/s] (n x 3)
-  std::vector<double> omega;   // angular velocity, world frame [rad/s] (n x 3)
-  std::vector<double> quat;    // orientation (n x 4)
+  PageVector<int> id;         // user-visible tablet id (n)
+  PageVector<double> pos;     // centre, world frame [m] (n x 3)
+  PageVector<double> vel;     // [m/s] (n x 3)
+  PageVector<double> omega;   // angular velocity, world frame [rad/s] (n x 3)
+  PageVector<double> quat;    // orientation (n x 4)
   double time = 0;             // since rotation start [s] (negative while settling)
   std::int64_t step = 0;       // steps taken since rotation start
   double drum_angle = 0;       // [rad]
@@ -89,7 +91,7 @@ struct TabletSet {
 };
 
 // Builds the Model for `scene` with the given tablet radii; dt must already be resolved.
-Model compile_model(const Scene& scene, const std::vector<double>& radius, double dt);
+Model compile_model(const Scene& scene, std::span<const double> radius, double dt);
 
 // A State at rest-orientation from a tablet set.
 State make_state(const TabletSet& tablets);

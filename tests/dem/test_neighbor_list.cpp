@@ -69,7 +69,7 @@ PairSet listed(NeighborList& list, const Cloud& c, double skin, bool in_cell_ord
 // The cloud renumbered in the list's cell order.
 Cloud in_cell_order(NeighborList& list, const Cloud& c, double skin) {
   const int n = static_cast<int>(c.radius.size());
-  std::vector<int> order;
+  PageVector<int> order;
   list.cell_order(n, c.pos.data(), *std::max_element(c.radius.begin(), c.radius.end()), skin,
                   order);
   Cloud sorted;

@@ -79,7 +79,7 @@ class SpeculativeRestitutionWorld final : public btDiscreteDynamicsWorld {
 }  // namespace
 
 World::World(const Model& model, const State& state, const BulletDef& def)
-    : radius_(model.radius), omega_(model.omega) {
+    : radius_(model.radius.begin(), model.radius.end()), omega_(model.omega) {
   // Process-wide Bullet settings sized for millimetre tablets (see the header's notes).
   const double r = model.n > 0 ? model.r_min : 1e-3;
   gDbvtMargin = kMarginFraction * r;

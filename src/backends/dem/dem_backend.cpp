@@ -93,7 +93,7 @@ struct Pending {
   int cross;  // cross pairs: computed here (slot >= 0), the cross-pair slot c (its spring);
               // computed by the next thread (slot -1), its result's index in cross_result_
 };
-struct alignas(64) ContactBatch {  // own cache lines: written per pair by one thread
+struct alignas(kPageBytes) ContactBatch {  // pages of its own: written per pair by one thread
   // In: offset d = x_j - x_i, |d|^2, r_i + r_j; v_i - v_j; w_i r_i + w_j r_j; the spring (also
   // out); the coefficients. Out: force on i, couple n x F_t, overlap / min radius. The arrays
   // live in one heap block per batch, each on whole cache lines, reached through ptr[]: GCC does
@@ -128,7 +128,7 @@ struct alignas(64) ContactBatch {  // own cache lines: written per pair by one t
   ContactBatch& operator=(const ContactBatch&) = delete;
   static constexpr int kLine = 64 / sizeof(double);
   static_assert(kBatch % kLine == 0, "each array fills whole cache lines");
-  std::vector<double> storage;
+  PageVector<double> storage;
   int m = 0;  // slots in use
   Pending pending[2 * kBatch];
   int np = 0;  // pending entries
@@ -198,7 +198,7 @@ enum class Sweep { kForces, kFinish, kFinishAndNext };
 
 // What one thread saw during a step: its first failure, its largest overlap ratio, and whether one
 // of its tablets moved more than skin/2 since the last neighbour-list build.
-struct alignas(64) ThreadFlags {
+struct alignas(kLinePairBytes) ThreadFlags {
   Failure failure;
   double max_overlap = 0;
   bool rebuild = false;
@@ -206,7 +206,7 @@ struct alignas(64) ThreadFlags {
 };
 
 // One thread's wall time per phase over the backend's life (DRUMSIM_DEM_PROFILE=1 prints it).
-struct alignas(64) PhaseTimes {
+struct alignas(kLinePairBytes) PhaseTimes {
   double rebuild = 0, cross = 0, wait_cross = 0, sweep = 0, wait_step = 0;
 };
 
@@ -389,7 +389,7 @@ class DemBackend final : public Backend {
   void load(const Model& model, BlobReader& r) override {
     max_overlap_ = r.get<double>();
     r.get_vector(order_);
-    std::vector<double> quat;
+    PageVector<double> quat;
     r.get_vector(quat);
     r.get_vector(force_);
     r.get_vector(torque_);
@@ -484,7 +484,7 @@ class DemBackend final : public Backend {
   // Rows [first, last) of v (n x width) reordered into out: row k is old row new_order_[k].
   // out must have v's size (sized once in init).
   template <class T>
-  void permute_rows(const std::vector<T>& v, int width, std::vector<T>& out, int first,
+  void permute_rows(const PageVector<T>& v, int width, PageVector<T>& out, int first,
                     int last) const {
     for (int k = first; k < last; ++k) {
       const std::size_t from = static_cast<std::size_t>(new_order_[k]) * width;
@@ -495,7 +495,7 @@ class DemBackend final : public Backend {
   // Every per-tablet array of doubles that moves with its tablet at a renumbering (besides the
   // ints w_.id and order_), with its row width.
   struct TabletArray {
-    std::vector<double>* values;
+    PageVector<double>* values;
     int width;
   };
   std::array<TabletArray, kTabletArrays> per_tablet_arrays() {
@@ -859,7 +859,7 @@ class DemBackend final : public Backend {
   }
   // The lines of rows [first, last) that the next thread reads for the cross pairs.
   static void prefetch_boundary(const State& s, int first, int last, bool write) {
-    for (const std::vector<double>* a : {&s.pos, &s.vel, &s.omega})
+    for (const PageVector<double>* a : {&s.pos, &s.vel, &s.omega})
       prefetch_lines(a->data() + 3 * first, a->data() + 3 * last, write);
   }
 
@@ -1034,11 +1034,11 @@ class DemBackend final : public Backend {
   int threads_ = 1;
   Model m_;                               // the model, per-tablet arrays in the backend's order
   State w_;                               // the state in the backend's order
-  std::vector<int> order_;                // the caller's index of the backend's tablet k (n)
-  std::vector<int> new_order_;            // scratch: the next renumbering (new k -> old k)
-  std::vector<double> scratch_double_[kTabletArrays];  // permutation targets (size_scratch)
-  std::vector<int> scratch_int_[2];
-  std::vector<double> force_, torque_;    // per tablet (n x 3)
+  PageVector<int> order_;                 // the caller's index of the backend's tablet k (n)
+  PageVector<int> new_order_;             // scratch: the next renumbering (new k -> old k)
+  PageVector<double> scratch_double_[kTabletArrays];  // permutation targets (size_scratch)
+  PageVector<int> scratch_int_[2];
+  PageVector<double> force_, torque_;     // per tablet (n x 3)
   std::vector<PhaseTimes> times_;         // one per thread
   std::vector<ThreadFlags> flags_;        // one per thread (own cache line)
   dem::ReadyFlags ready_;                 // thread t's cross pairs are computed (by t + 1)
@@ -1052,18 +1052,18 @@ class DemBackend final : public Backend {
   std::vector<int> part_;                 // thread t sweeps tablets [part_[t], part_[t + 1])
   std::vector<double> share_;             // thread t's share of the work (sums to 1)
   std::vector<double> scratch_speed_;
-  std::vector<int> cross_;                // cross pairs (pair indices, increasing), by thread
+  PageVector<int> cross_;                 // cross pairs (pair indices, increasing), by thread
   std::vector<int> first_cross_row_;      // thread t's first row with a cross pair (or n)
   std::vector<int> cross_begin_;          // thread t's own cross pairs start at cross_begin_[t]
-  std::vector<double> cross_hist_;        // the cross pairs' springs between builds (3 each)
-  std::vector<unsigned char> cross_touching_;  // per cross pair: touching in this step
-  std::vector<double> cross_result_;      // the touching ones' results (kCrossResult each),
+  PageVector<double> cross_hist_;         // the cross pairs' springs between builds (3 each)
+  PageVector<unsigned char> cross_touching_;  // per cross pair: touching in this step
+  PageVector<double> cross_result_;       // the touching ones' results (kCrossResult each),
                                           // packed from cross_begin_[t] for thread t's
   std::vector<std::unique_ptr<ContactBatch>> batches_;  // per thread
-  std::vector<ContactCoefficients> pair_coeff_;  // (pairs, or 1 when same_tablets_)
+  PageVector<ContactCoefficients> pair_coeff_;  // (pairs, or 1 when same_tablets_)
   bool same_tablets_ = false;             // all tablets have the same radius and mass
-  std::vector<ContactCoefficients> wall_coeff_;  // tablet-wall, per tablet (n)
-  std::vector<double> wall_history_;      // tangential spring per tablet and wall (n x walls x 3)
+  PageVector<ContactCoefficients> wall_coeff_;  // tablet-wall, per tablet (n)
+  PageVector<double> wall_history_;       // tangential spring per tablet and wall (n x walls x 3)
   int n_walls_ = 0;
   double skin_ = 0;
   dem::NeighborList neighbors_;

@@ -45,7 +45,7 @@ void NeighborList::bin(int n, const double* pos, double r_max, double skin) {
 }
 
 void NeighborList::cell_order(int n, const double* pos, double r_max, double skin,
-                              std::vector<int>& order) {
+                              PageVector<int>& order) {
   bin(n, pos, r_max, skin);
   order.assign(cell_items_.begin(), cell_items_.end());
 }
@@ -82,7 +82,7 @@ void NeighborList::build_search(int t, int first, int last, const double* pos,
   // Pairs within r_i + r_j + skin of thread t's tablets, in cell-scan order; start_[i + 1]
   // holds i's count until build_assemble.
   const int* dims = grid_dims_;
-  std::vector<int>& out = thread_partners_[t].v;
+  PageVector<int>& out = thread_partners_[t].v;
   out.clear();
   if (sorted_) {
     search_sorted(first, last, pos, radius, out);
@@ -120,7 +120,7 @@ void NeighborList::build_search(int t, int first, int last, const double* pos,
 }
 
 void NeighborList::search_sorted(int first, int last, const double* pos, const double* radius,
-                                 std::vector<int>& out) {
+                                 PageVector<int>& out) {
   // Tablets numbered in cell order (cell_items_ is the identity) and cells numbered x fastest:
   // the cells x-1, x, x+1 of one (y, z) row hold consecutive tablets. The half stencil is then
   // five runs of tablets: i's own cell after i and cell x+1; row (y+1, z); rows (y-1..y+1, z+1).
@@ -164,7 +164,7 @@ void NeighborList::build_assemble(int n) {
 
 void NeighborList::build_fill(int t, int first, int last, const int* old_index) {
   if (first == last) return;
-  const std::vector<int>& mine = thread_partners_[t].v;
+  const PageVector<int>& mine = thread_partners_[t].v;
   std::copy(mine.begin(), mine.end(), partner_.begin() + start_[first]);
   for (int i = first; i < last; ++i)
     for (int b = start_[i]; b < start_[i + 1]; ++b) first_[b] = i;

@@ -18,13 +18,14 @@
 #include <vector>
 
 #include "core/blob.h"
+#include "core/page_vector.h"
 
 namespace drumsim::dem {
 
 class NeighborList {
  public:
   // The tablets in cell order: order[k] = index of the tablet that comes k-th (a permutation).
-  void cell_order(int n, const double* pos, double r_max, double skin, std::vector<int>& order);
+  void cell_order(int n, const double* pos, double r_max, double skin, PageVector<int>& order);
   // Builds the list for positions pos (n x 3) and radii, carrying history over from the old list,
   // in phases for `threads` threads that separate the phases by barriers (one thread: call them
   // in order): begin (one thread) | search (all) | assemble (one) | fill (all) | finish (one).
@@ -69,15 +70,15 @@ class NeighborList {
  private:
   double skin_ = 0;
   std::int64_t builds_ = 0;
-  std::vector<int> start_;        // CSR offsets (n + 1)
-  std::vector<int> partner_;      // j of each pair (pairs)
-  std::vector<double> history_;   // tangential spring per pair (pairs x 3)
-  std::vector<int> first_;        // i of each pair (pairs)
-  std::vector<double> pos_at_build_;  // (n x 3)
+  PageVector<int> start_;         // CSR offsets (n + 1)
+  PageVector<int> partner_;       // j of each pair (pairs)
+  PageVector<double> history_;    // tangential spring per pair (pairs x 3)
+  PageVector<int> first_;         // i of each pair (pairs)
+  PageVector<double> pos_at_build_;  // (n x 3)
 
   // build_search when the tablets are in cell order (sorted_).
   void search_sorted(int first, int last, const double* pos, const double* radius,
-                     std::vector<int>& out);
+                     PageVector<int>& out);
   // Sorts tablets into grid cells (cell_of_, cell_start_, cell_items_, grid_*).
   void bin(int n, const double* pos, double r_max, double skin);
 
@@ -93,13 +94,13 @@ class NeighborList {
   int grid_dims_[3] = {1, 1, 1};
 
   // Scratch reused across builds.
-  std::vector<int> old_start_, old_partner_;
-  std::vector<double> old_history_;
+  PageVector<int> old_start_, old_partner_;
+  PageVector<double> old_history_;
   std::vector<int> cell_of_, cell_start_, cell_cursor_, cell_items_;
   // Per thread during a build, each on its own cache lines: push_back updates the vector's end
   // pointer, and two threads doing that in one line ran the search no faster than one thread.
-  struct alignas(64) Partners {
-    std::vector<int> v;
+  struct alignas(kLinePairBytes) Partners {
+    PageVector<int> v;
   };
   std::vector<Partners> thread_partners_;
   bool have_old_ = false, sorted_ = false;

@@ -11,6 +11,8 @@
 #include <memory>
 #include <thread>
 
+#include "core/page_vector.h"
+
 namespace drumsim::dem {
 
 // Spins until done() holds: a pause instruction per try, and after 16k tries a yield of the core
@@ -60,7 +62,7 @@ class SpinBarrier {
   const Payload& payload(int t) const { return slots_[t].payload; }
 
  private:
-  struct alignas(64) Slot {
+  struct alignas(kLinePairBytes) Slot {
     std::atomic<std::uint64_t> arrived{0};
     Payload payload;
   };
@@ -85,7 +87,7 @@ class ReadyFlags {
   }
 
  private:
-  struct alignas(64) Flag {
+  struct alignas(kLinePairBytes) Flag {
     std::atomic<std::int64_t> token{0};
   };
   std::unique_ptr<Flag[]> flags_;

@@ -229,7 +229,7 @@ class LiggghtsBackend final : public Backend {
   std::int64_t start_step_ = 0;
   double start_time_ = 0, start_angle_ = 0;
   std::vector<int> row_of_rank_;     // State row of the k-th smallest id (n)
-  std::vector<double> omega_prev_;   // angular velocities of the previous frame (n x 3)
+  PageVector<double> omega_prev_;    // angular velocities of the previous frame (n x 3)
   double max_overlap_ = 0;
   OverlapScanner scanner_;
   Process process_;
