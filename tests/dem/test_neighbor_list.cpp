@@ -55,7 +55,7 @@ PairSet listed(NeighborList& list, const Cloud& c, double skin, bool in_cell_ord
   list.build_search(0, 0, n, c.pos.data(), c.radius.data());
   list.build_assemble(n);
   list.build_fill(0, 0, n, nullptr);
-  list.build_finish(n, c.pos.data());
+  list.build_finish(0, n, c.pos.data());
   PairSet pairs;
   for (int i = 0; i < n; ++i)
     for (int k = list.pair_begin(i); k < list.pair_end(i); ++k) {

@@ -462,8 +462,8 @@ class DemBackend final : public Backend {
     }
     barrier_.wait(tid);
     neighbors_.build_fill(tid, first, last, new_order_.data());
+    neighbors_.build_finish(first, last, w_.pos.data());
     barrier_.wait(tid);
-    if (tid == 0) neighbors_.build_finish(n, w_.pos.data());
     const auto [pair_first, pair_last] = chunk(neighbors_.pair_count(), tid, threads);
     set_pair_coefficients(m_, pair_first, pair_last);
     // After thread 0's coefficients: with alike tablets the one record is thread 0's, and the

@@ -74,6 +74,7 @@ void NeighborList::build_begin(int n, const double* pos, double r_max, double sk
   for (int k = 0; k < n && sorted_; ++k) sorted_ = cell_items_[k] == k;
   start_.resize(n + 1);
   start_[0] = 0;
+  pos_at_build_.resize(3 * static_cast<std::size_t>(n));
   thread_partners_.resize(threads);
 }
 
@@ -188,8 +189,9 @@ void NeighborList::build_fill(int t, int first, int last, const int* old_index) 
   }
 }
 
-void NeighborList::build_finish(int n, const double* pos) {
-  pos_at_build_.assign(pos, pos + 3 * n);
+void NeighborList::build_finish(int first, int last, const double* pos) {
+  std::copy(pos + 3 * static_cast<std::size_t>(first), pos + 3 * static_cast<std::size_t>(last),
+            pos_at_build_.begin() + 3 * static_cast<std::size_t>(first));
 }
 
 void NeighborList::save(BlobWriter& w) const {

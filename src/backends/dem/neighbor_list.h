@@ -28,7 +28,7 @@ class NeighborList {
   void cell_order(int n, const double* pos, double r_max, double skin, PageVector<int>& order);
   // Builds the list for positions pos (n x 3) and radii, carrying history over from the old list,
   // in phases for `threads` threads that separate the phases by barriers (one thread: call them
-  // in order): begin (one thread) | search (all) | assemble (one) | fill (all) | finish (one).
+  // in order): begin (one thread) | search (all) | assemble (one) | fill (all) | finish (all).
   // Thread t handles tablets [first, last): the threads' ranges ascend in t and cover [0, n)
   // (e.g. chunk(n, t, threads)); the list is the same for any split. old_index[i] = the index
   // tablet i had when the old list was built (nullptr: unchanged).
@@ -39,7 +39,7 @@ class NeighborList {
   void build_search(int t, int first, int last, const double* pos, const double* radius);
   void build_assemble(int n);
   void build_fill(int t, int first, int last, const int* old_index);
-  void build_finish(int n, const double* pos);
+  void build_finish(int first, int last, const double* pos);  // rows' build positions
 
   // Thread t's contiguous share [first, last) of n items, ascending in t.
   static std::pair<int, int> chunk(int n, int t, int threads) {
