@@ -191,6 +191,9 @@ void contact_batch(ContactBatch& b, double dt, SlipDirection slip) {
 // Rows per sweep block: the block's pairs are computed (in batches) before its tablets are
 // integrated; small enough that the block's tablets stay in L1.
 constexpr int kBlock = 16;
+// How far ahead of the sweep thread t fetches its boundary rows and cross-pair results once
+// thread t + 1 has computed them (rows; results).
+constexpr int kFetchAheadRows = 3 * kBlock, kFetchAheadResults = 96;
 
 // Sweep modes: forces only (init), forces + second half kick (a call's last step), or also the
 // next step's first half kick and drift (every other step).
@@ -790,18 +793,30 @@ class DemBackend final : public Backend {
     };
     int next_cross = cross_begin_[t], next_result = cross_begin_[t];
     bool own_cross_ready = cross_begin_[t] == cross_begin_[t + 1];
+    // Thread t + 1 has read the boundary rows and written the results: they are fetched a
+    // window ahead of the sweep (rows for writing), not all at once, so the few dozen lines in
+    // flight leave the core's miss buffers to the sweep's own misses.
+    int fetched_row = last, fetched_result = cross_begin_[t];
+    const int results_end = cross_begin_[t + 1];
     for (int b0 = first; b0 < last; b0 += kBlock) {
       const int b1 = std::min(last, b0 + kBlock);
       if (!own_cross_ready && b1 > first_cross_row_[t]) {  // this block has the first of them
         wait_for(t);
         own_cross_ready = true;
-        // Thread t + 1 has read these rows and written the results: take the rows' lines
-        // back for writing, and fetch the results, all at once.
-        prefetch_boundary(s, first_cross_row_[t], last, true);
+        fetched_row = b0;
         prefetch_lines(cross_touching_.data() + cross_begin_[t],
                        cross_touching_.data() + cross_begin_[t + 1], false);
-        prefetch_lines(cross_result_.data() + kCrossResult * cross_begin_[t],
-                       cross_result_.data() + kCrossResult * cross_begin_[t + 1], false);
+      }
+      if (fetched_row < last) {
+        const int to = std::min(last, b1 + kFetchAheadRows);
+        prefetch_boundary(s, fetched_row, to, true);
+        fetched_row = to;
+      }
+      if (own_cross_ready && fetched_result < results_end) {
+        const int to = std::min(results_end, next_result + kFetchAheadResults);
+        prefetch_lines(cross_result_.data() + kCrossResult * fetched_result,
+                       cross_result_.data() + kCrossResult * to, false);
+        fetched_result = std::max(fetched_result, to);
       }
       for (int i = b0; i < b1; ++i) {
         for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k) {
