@@ -895,9 +895,9 @@ class DemBackend final : public Backend {
   // Results do not depend on the split.
   void partition(int threads) {
     const int n = m_.n;
-    const double per_tablet = 2.0;
-    auto work_of = [&](int i) {
-      return per_tablet + (neighbors_.pair_end(i) - neighbors_.pair_begin(i));
+    // Work of rows [0, i): 2 per tablet + 1 per listed pair (ascending in i).
+    auto work_before = [&](int i) {
+      return 2.0 * i + (i > 0 ? neighbors_.pair_end(i - 1) : 0);
     };
     if (static_cast<int>(share_.size()) != threads) {
       share_.assign(threads, 1.0 / threads);
@@ -908,8 +908,7 @@ class DemBackend final : public Backend {
       double sum = 0;
       bool measured = true;
       for (int r = 0; r < threads; ++r) {
-        double work = 0;
-        for (int i = part_[r]; i < part_[r + 1]; ++i) work += work_of(i);
+        const double work = work_before(part_[r + 1]) - work_before(part_[r]);
         measured = measured && flags_[r].busy > 0 && work > 0;
         speed[r] = measured ? work / flags_[r].busy : 0;
         sum += speed[r];
@@ -925,24 +924,33 @@ class DemBackend final : public Backend {
     for (ThreadFlags& f : flags_) f.busy = 0;
     part_.assign(threads + 1, n);
     part_[0] = 0;
-    double total = 0;
-    for (int i = 0; i < n; ++i) total += work_of(i);
-    double work = 0, bound = total * share_[0];
-    int t = 1;
-    for (int i = 0; i < n && t < threads; ++i) {
-      work += work_of(i);
-      while (t < threads && work >= bound) {
-        part_[t] = i + 1;
-        bound += total * share_[t++];
+    // Thread t starts at the first row whose work up to and including it reaches the shares of
+    // threads 0..t-1 (binary search: work_before ascends).
+    const double total = work_before(n);
+    double bound = 0;
+    for (int t = 1; t < threads; ++t) {
+      bound += total * share_[t - 1];
+      // The smallest i >= the last thread's row with work_before(i + 1) >= bound (or n): a row
+      // heavier than a share leaves the thread before it empty, as a scan would.
+      int lo = std::max(0, part_[t - 1] - 1), hi = n;
+      while (lo < hi) {
+        const int mid = lo + (hi - lo) / 2;
+        if (work_before(mid + 1) >= bound) hi = mid; else lo = mid + 1;
       }
+      part_[t] = std::min(n, lo + 1);
     }
+    // Cross pairs: partners ascend in each row, so a row's cross pairs are a suffix of it.
     cross_begin_.assign(threads + 1, 0);
     cross_.clear();
     for (int r = 0; r < threads; ++r) {
       cross_begin_[r] = static_cast<int>(cross_.size());
-      for (int i = part_[r]; i < part_[r + 1]; ++i)
-        for (int k = neighbors_.pair_begin(i); k < neighbors_.pair_end(i); ++k)
-          if (neighbors_.partner(k) >= part_[r + 1]) cross_.push_back(k);
+      for (int i = part_[r]; i < part_[r + 1]; ++i) {
+        const int b = neighbors_.pair_begin(i), e = neighbors_.pair_end(i);
+        if (b == e || neighbors_.partner(e - 1) < part_[r + 1]) continue;
+        int k = e - 1;
+        while (k > b && neighbors_.partner(k - 1) >= part_[r + 1]) --k;
+        for (; k < e; ++k) cross_.push_back(k);
+      }
     }
     cross_begin_[threads] = static_cast<int>(cross_.size());
     first_cross_row_.assign(threads, n);

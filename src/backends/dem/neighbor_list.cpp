@@ -116,6 +116,7 @@ void NeighborList::build_search(int t, int first, int last, const double* pos,
         }
       }
     }
+    std::sort(out.begin() + static_cast<std::ptrdiff_t>(before), out.end());  // rows ascend
     start_[i + 1] = static_cast<int>(out.size() - before);
   }
 }

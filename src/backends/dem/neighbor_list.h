@@ -26,9 +26,10 @@ class NeighborList {
  public:
   // The tablets in cell order: order[k] = index of the tablet that comes k-th (a permutation).
   void cell_order(int n, const double* pos, double r_max, double skin, PageVector<int>& order);
-  // Builds the list for positions pos (n x 3) and radii, carrying history over from the old list,
-  // in phases for `threads` threads that separate the phases by barriers (one thread: call them
-  // in order): begin (one thread) | search (all) | assemble (one) | fill (all) | finish (all).
+  // Builds the list for positions pos (n x 3) and radii, carrying history over from the old list
+  // (each row's partners ascend), in phases for `threads` threads that separate the phases by
+  // barriers (one thread: call them in order): begin (one thread) | search (all) | assemble
+  // (one) | fill (all) | finish (all).
   // Thread t handles tablets [first, last): the threads' ranges ascend in t and cover [0, n)
   // (e.g. chunk(n, t, threads)); the list is the same for any split. old_index[i] = the index
   // tablet i had when the old list was built (nullptr: unchanged).
