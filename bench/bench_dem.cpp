@@ -1,9 +1,12 @@
 // DEM kernel throughput: particle-steps per second of the rotation phase of a scene, at several
 // thread counts measured side by side in one process, from one shared settled packing.
 //
-//   drumsim_bench [SCENE] [--seconds S] [--threads 1,2,i2] [--set key=value]...
+//   drumsim_bench [SCENE] [--seconds S] [--threads 1,2,i2,1@0,1@1] [--set key=value]...
 //
 // Prints one line per thread count and the speed-up against the first, plus a JSON line.
+// "1@C" runs one thread pinned to CPU C: on a VM whose vCPUs run at different speeds, the
+// 1-thread figure depends on where it ran, and this names the place (a summary line then sets
+// the 2-thread figure against the pinned runs' mean, the 1-thread speed of the CPUs it uses).
 // A thread count written "iN" (e.g. --threads 1,2,i2) runs N independent 1-thread simulations
 // of the scene at the same time, one per std::thread, and reports their summed rate: what the
 // machine gives N threads that never wait for each other, the ceiling for an N-thread run (on a
@@ -66,24 +69,41 @@ int main(int argc, char** argv) {
   using namespace drumsim;
   std::string scene_path = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml";
   double seconds = 0.5;
-  std::vector<int> threads{1, 2};
+  struct Run {
+    int threads = 1;
+    bool independent = false;  // "iN": N independent 1-thread runs at once
+    int cpu = -1;              // "1@C": pinned to CPU C
+  };
+  std::vector<Run> runs{{1}, {2}};
   std::vector<std::string> sets{"simulation.settle=0.5"};
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--seconds" && k + 1 < argc) {
       seconds = std::atof(argv[++k]);
     } else if (a == "--threads" && k + 1 < argc) {
-      threads.clear();
+      runs.clear();
       std::stringstream ss(argv[++k]);
-      for (std::string t; std::getline(ss, t, ',');)  // "iN" -> -N: N independent runs
-        threads.push_back(t[0] == 'i' ? -std::atoi(t.c_str() + 1) : std::atoi(t.c_str()));
+      for (std::string t; std::getline(ss, t, ',');) {
+        Run r;
+        r.independent = !t.empty() && t[0] == 'i';
+        r.threads = std::atoi(t.c_str() + (r.independent ? 1 : 0));
+        const std::size_t at = t.find('@');
+        if (at != std::string::npos) r.cpu = std::atoi(t.c_str() + at + 1);
+        if (r.threads < 1 || (r.cpu >= 0 && (r.threads != 1 || r.independent))) {
+          std::fprintf(stderr, "drumsim_bench: --threads: '%s' is not N, iN or 1@CPU\n",
+                       t.c_str());
+          return 2;
+        }
+        runs.push_back(r);
+      }
     } else if (a == "--set" && k + 1 < argc) {
       sets.push_back(argv[++k]);
     } else if (a[0] != '-') {
       scene_path = a;
     } else {
       std::fprintf(stderr,
-                   "usage: drumsim_bench [SCENE] [--seconds S] [--threads 1,2,i2] [--set k=v]\n");
+                   "usage: drumsim_bench [SCENE] [--seconds S] [--threads 1,2,i2,1@0]"
+                   " [--set k=v]\n");
       return 2;
     }
   }
@@ -93,7 +113,8 @@ int main(int argc, char** argv) {
     const int steps = static_cast<int>(seconds / p.model.dt);
     std::printf("scene %s: %d tablets, dt = %.3g s, %d steps (%.2f s simulated) per run\n",
                 scene.name.c_str(), p.model.n, p.model.dt, steps, steps * p.model.dt);
-    const bool threaded = std::any_of(threads.begin(), threads.end(), [](int t) { return t != 1; });
+    const bool threaded = std::any_of(runs.begin(), runs.end(),
+                                      [](const Run& r) { return r.threads != 1; });
     auto print_round_trip = [](const char* when) {
       const double ns = cross_core_round_trip_ns();
       if (ns < 0) {
@@ -128,10 +149,23 @@ int main(int argc, char** argv) {
       for (double w : wall) rate += p.model.n * static_cast<double>(steps) / w;
       return std::make_pair(rate, wall);
     };
-    for (std::size_t k = 0; k < threads.size(); ++k) {
-      const bool independent = threads[k] < 0;
-      const int count = independent ? -threads[k] : threads[k];
+    double pinned_best[CPU_SETSIZE] = {}, best_two = 0;  // fastest per CPU; fastest 2-thread
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const bool independent = runs[k].independent;
+      const int count = runs[k].threads, cpu = runs[k].cpu;
+      cpu_set_t before;
+      const bool pin = cpu >= 0 && cpu < CPU_SETSIZE && sched_getaffinity(0, sizeof before, &before) == 0;
+      if (pin) {
+        cpu_set_t one;
+        CPU_ZERO(&one);
+        CPU_SET(cpu, &one);
+        if (sched_setaffinity(0, sizeof one, &one) != 0)
+          throw InputError("cannot run on CPU " + std::to_string(cpu));
+      }
       const auto [rate, walls] = independent ? timed_runs(1, count) : timed_runs(count, 1);
+      if (pin) sched_setaffinity(0, sizeof before, &before);
+      if (pin) pinned_best[cpu] = std::max(pinned_best[cpu], rate);
+      if (!independent && count == 2) best_two = std::max(best_two, rate);
       const double wall = *std::max_element(walls.begin(), walls.end());
       if (k == 0) base = rate;
       std::string each;  // independent runs: each copy's own rate
@@ -142,12 +176,32 @@ int main(int argc, char** argv) {
         each += buf;
       }
       if (!each.empty()) each += ")";
-      std::printf("dem %s=%d  wall %.3f s  %.3f M particle-steps/s  speed-up x%.2f%s\n",
-                  independent ? "independent" : "threads", count, wall, rate * 1e-6, rate / base,
-                  each.c_str());
+      const std::string where = pin ? " cpu=" + std::to_string(cpu) : "";
+      std::printf("dem %s=%d%s  wall %.3f s  %.3f M particle-steps/s  speed-up x%.2f%s\n",
+                  independent ? "independent" : "threads", count, where.c_str(), wall,
+                  rate * 1e-6, rate / base, each.c_str());
       json += std::string(k ? "," : "") + "{\"" + (independent ? "independent" : "threads") +
-              "\":" + std::to_string(count) + ",\"wall_s\":" + std::to_string(wall) +
+              "\":" + std::to_string(count) + (pin ? ",\"cpu\":" + std::to_string(cpu) : "") +
+              ",\"wall_s\":" + std::to_string(wall) +
               ",\"particle_steps_per_s\":" + std::to_string(rate) + "}";
+    }
+    // The fastest 2-thread run against the 1-thread speed of the CPUs it runs on: the mean of
+    // each CPU's fastest pinned run.
+    double mean = 0;
+    int cpus = 0;
+    std::string per_cpu;
+    for (int c = 0; c < CPU_SETSIZE; ++c) {
+      if (pinned_best[c] <= 0) continue;
+      char buf[48];
+      std::snprintf(buf, sizeof buf, " cpu%d %.3f M,", c, pinned_best[c] * 1e-6);
+      per_cpu += buf;
+      mean += pinned_best[c], ++cpus;
+    }
+    if (cpus >= 2 && best_two > 0) {
+      mean /= cpus;
+      std::printf("fastest pinned 1-thread run per CPU:%s mean %.3f M; fastest 2-thread run"
+                  " %.3f M = x%.2f that mean\n",
+                  per_cpu.c_str(), mean * 1e-6, best_two * 1e-6, best_two / mean);
     }
     if (threaded) print_round_trip("after");
     std::printf("%s]}\n", json.c_str());

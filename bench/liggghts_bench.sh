@@ -13,7 +13,10 @@
 # Environment: DRUMSIM (default build/src/cli/drumsim), LIGGGHTS (default liggghts), MPIRUN
 # (default mpirun), PROCS (default "1 2"), SCENE (default scenes/yamane1995.toml), REPEAT
 # (default 1: runs per configuration, the fastest is printed), KEEP=1 keeps the work directory,
-# DEM_BENCH=0 skips the DEM kernel's reference lines at the end.
+# DEM_BENCH=0 skips the DEM kernel's reference lines at the end. PIN="0 1" runs every
+# 1-process LIGGGHTS run and every 1-thread DEM run pinned to each of those CPUs in turn and
+# sets them against each other per CPU (label 1@C): on a VM whose vCPUs run at different
+# speeds, the ratio otherwise depends on where each engine happened to run.
 # The machine may be shared: the load average is printed with the figures.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -25,6 +28,7 @@ mpirun=${MPIRUN:-mpirun}
 scene=${SCENE:-$here/scenes/yamane1995.toml}
 procs_list=${PROCS:-1 2}
 repeat=${REPEAT:-1}
+pin_list=${PIN:-}
 
 command -v "$liggghts" > /dev/null || { echo "no liggghts: apt-get install liggghts" >&2; exit 2; }
 [ -x "$drumsim" ] || { echo "no drumsim at $drumsim: build first (cmake, make)" >&2; exit 2; }
@@ -51,14 +55,26 @@ for w in $wall_list; do
   # Engine figures: dump only at the first and the last step.
   steps=$(awk '/^variable nsteps/ {print $4}' "$deck/in.drumsim")
   sed -i "s/^variable dumpevery  equal [0-9]*/variable dumpevery  equal $steps/" "$deck/in.drumsim"
+  configs=""
   for np in $procs_list; do
+    if [ "$np" = 1 ] && [ -n "$pin_list" ]; then
+      for c in $pin_list; do configs="$configs 1@$c"; done
+    else
+      configs="$configs $np"
+    fi
+  done
+  for config in $configs; do
+    np=${config%@*}
     best=""
     for ((r = 1; r <= repeat; r++)); do
-      log=log.np$np.$r
+      log=log.np$config.$r
       t0=$(date +%s.%N)
       if [ "$np" -gt 1 ]; then
         (cd "$deck" && "$mpirun" -np "$np" "${mpi_flags[@]}" "$liggghts" -in in.drumsim \
           -log "$log" -echo none -screen "screen.np$np")
+      elif [ "$config" != "$np" ]; then
+        (cd "$deck" && taskset -c "${config#*@}" "$liggghts" -in in.drumsim -log "$log" \
+          -echo none -screen "screen.np$np")
       else
         (cd "$deck" && "$liggghts" -in in.drumsim -log "$log" -echo none -screen "screen.np$np")
       fi
@@ -70,14 +86,14 @@ for w in $wall_list; do
       fi
     done
     log=$best
-    awk -v w="$w" -v np="$np" -v wall="$best_wall" '
+    awk -v w="$w" -v np="$config" -v wall="$best_wall" '
       /^Loop time of/ { loop = $4; steps = $9; atoms = $12 }
       /^Pair  time/   { pair = $6 }  /^Neigh time/ { neigh = $6 }  /^Comm  time/ { comm = $6 }
       /^Outpt time/   { outp = $6 }  /^Other time/ { other = $6 }
       END {
         gsub(/[()]/, "", pair); gsub(/[()]/, "", neigh); gsub(/[()]/, "", comm);
         gsub(/[()]/, "", outp); gsub(/[()]/, "", other);
-        printf "%-10s %5d %7d %6d %8.3f %8.3f %14.3f %14.3f %6.1f %6.1f %6.1f %6.1f %6.1f\n",
+        printf "%-10s %5s %7d %6d %8.3f %8.3f %14.3f %14.3f %6.1f %6.1f %6.1f %6.1f %6.1f\n",
                w, np, steps, atoms, loop, wall, atoms * steps / loop * 1e-6,
                atoms * steps / wall * 1e-6, pair, neigh, comm, outp, other
       }' "$deck/$log" | tee -a "$work/liggghts.txt"
@@ -92,7 +108,14 @@ done
 dem_bench=${DEM_BENCH_BIN:-$here/build/bench/drumsim_bench}
 if [ "${DEM_BENCH:-1}" = 1 ] && [ -x "$dem_bench" ]; then
   max_procs=$(echo $procs_list | tr ' ' '\n' | sort -n | tail -1)
-  round="$procs_list"
+  round=""
+  for np in $procs_list; do
+    if [ "$np" = 1 ] && [ -n "$pin_list" ]; then
+      for c in $pin_list; do round="$round 1@$c"; done
+    else
+      round="$round $np"
+    fi
+  done
   [ "$max_procs" -gt 1 ] && round="$round i$max_procs"
   threads=$(for ((r = 1; r <= repeat; r++)); do echo $round; done | tr ' \n' ',,' | sed 's/,*$//')
   echo "# DEM kernel, same scene and dt ($(basename "$dem_bench") --seconds $duration --threads $threads):"
@@ -100,17 +123,28 @@ if [ "${DEM_BENCH:-1}" = 1 ] && [ -x "$dem_bench" ]; then
   echo "# Ratios (fastest runs; LIGGGHTS by loop time): DEM at T threads / LIGGGHTS at P processes"
   printf "%-10s %8s %10s %10s %8s\n" walls "T vs P" "DEM M/s" "LIG M/s" ratio
   awk 'FNR == NR { if ($1 != "#" && $1 != "walls") lig[$1 " " $2] = $7; next }
-       /^dem threads=/ { split($2, a, "="); t = a[2]; if ($6 > dem[t]) dem[t] = $6 }
-       /^dem independent=/ { split($2, a, "="); ind_n = a[2]; if ($6 > ind) ind = $6 }
+       function rate(   i) { for (i = 1; i < NF; ++i) if ($(i + 1) == "M") return $i + 0 }
+       /^dem threads=/ {
+         split($2, a, "="); t = a[2]
+         if ($3 ~ /^cpu=/) { t = t "@" substr($3, 5); pinned = 1 }
+         if (rate() > dem[t]) dem[t] = rate()
+       }
+       /^dem independent=/ { split($2, a, "="); ind_n = a[2]; if (rate() > ind) ind = rate() }
        END {
          for (k in lig) {
            split(k, w, " "); p = w[2]
-           for (t in dem) if (t == p || p == 1)
-             printf "%-10s %4d vs %d %10.3f %10.3f %7.2fx\n", w[1], t, p, dem[t], lig[k], dem[t] / lig[k]
+           for (t in dem) if (t == p || (p == 1 && t !~ /@/))
+             printf "%-10s %4s vs %s %10.3f %10.3f %7.2fx\n", w[1], t, p, dem[t], lig[k], dem[t] / lig[k]
          }
-         if (dem[1] > 0 && dem[2] > 0) printf "DEM 2 threads / 1 thread: %.2fx\n", dem[2] / dem[1]
-         if (ind > 0 && dem[ind_n] > 0)
+         one = dem[1]; what = "1 thread"
+         if (one == 0) {  # pinned: the mean of the fastest 1-thread run on each CPU
+           for (t in dem) if (t ~ /^1@/) { one += dem[t]; ++cpus }
+           if (cpus > 0) one /= cpus
+           what = "the mean of the pinned 1-thread runs"
+         }
+         if (one > 0 && dem[2] > 0) printf "DEM 2 threads / %s: %.2fx\n", what, dem[2] / one
+         if (ind > 0 && dem[ind_n] > 0 && one > 0)
            printf "DEM %d independent 1-thread runs at once: %.3f M (%.2fx 1 thread); %d threads reach %.0f %% of it\n",
-                  ind_n, ind, ind / dem[1], ind_n, 100 * dem[ind_n] / ind
+                  ind_n, ind, ind / one, ind_n, 100 * dem[ind_n] / ind
        }' "$work/liggghts.txt" "$work/dem.txt" | sort
 fi
