@@ -154,7 +154,8 @@ int main(int argc, char** argv) {
       const bool independent = runs[k].independent;
       const int count = runs[k].threads, cpu = runs[k].cpu;
       cpu_set_t before;
-      const bool pin = cpu >= 0 && cpu < CPU_SETSIZE && sched_getaffinity(0, sizeof before, &before) == 0;
+      const bool pin =
+          cpu >= 0 && cpu < CPU_SETSIZE && sched_getaffinity(0, sizeof before, &before) == 0;
       if (pin) {
         cpu_set_t one;
         CPU_ZERO(&one);

@@ -44,7 +44,7 @@ struct Model {
   PageVector<double> mass;         // [kg] (n)
   PageVector<double> inv_mass;     // [1/kg] (n)
   PageVector<double> inv_inertia;  // solid sphere 1/(2/5 m R^2) [1/(kg m^2)] (n)
-  double r_min = 0, r_max = 0;      // [m]
+  double r_min = 0, r_max = 0;     // [m]
 
   // Contact laws and their options.
   PairLaw tablet_tablet, tablet_wall;
@@ -59,7 +59,7 @@ struct Model {
   double drum_half_length = 0.03;  // [m]
   double omega = 0;                // drum angular speed about +z [rad/s]
   EndWalls end_walls = EndWalls::kRotating;
-  std::vector<PlaneDef> planes;    // static planes, unit normals
+  std::vector<PlaneDef> planes;  // static planes, unit normals
 
   double dt = 1e-4;  // [s]
 
@@ -69,14 +69,14 @@ struct Model {
 // Changing state, structure of arrays. Orientation quaternions are (w, x, y, z).
 struct State {
   int n = 0;
-  PageVector<int> id;         // user-visible tablet id (n)
-  PageVector<double> pos;     // centre, world frame [m] (n x 3)
-  PageVector<double> vel;     // [m/s] (n x 3)
-  PageVector<double> omega;   // angular velocity, world frame [rad/s] (n x 3)
-  PageVector<double> quat;    // orientation (n x 4)
-  double time = 0;             // since rotation start [s] (negative while settling)
-  std::int64_t step = 0;       // steps taken since rotation start
-  double drum_angle = 0;       // [rad]
+  PageVector<int> id;        // user-visible tablet id (n)
+  PageVector<double> pos;    // centre, world frame [m] (n x 3)
+  PageVector<double> vel;    // [m/s] (n x 3)
+  PageVector<double> omega;  // angular velocity, world frame [rad/s] (n x 3)
+  PageVector<double> quat;   // orientation (n x 4)
+  double time = 0;           // since rotation start [s] (negative while settling)
+  std::int64_t step = 0;     // steps taken since rotation start
+  double drum_angle = 0;     // [rad]
 
   void resize(int count);
   Vec3 position(int i) const { return Vec3::load(&pos[3 * i]); }

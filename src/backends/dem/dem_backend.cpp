@@ -309,9 +309,10 @@ class DemBackend final : public Backend {
         const std::int64_t token = epoch_ + it + 1;
         taken = it + 1;
         bool moved = false;
-        for (int u = 0; u < threads; ++u)
-          moved = moved ||
-                  barrier_.payload(u).rebuild_at[token & 1].load(std::memory_order_relaxed) == token;
+        for (int u = 0; u < threads; ++u) {
+          const StepSignals& signals = barrier_.payload(u);
+          moved = moved || signals.rebuild_at[token & 1].load(std::memory_order_relaxed) == token;
+        }
         const double t_start = seconds_now();
         if (moved) {
           barrier_.wait(tid);  // everyone has read the signals
@@ -371,10 +372,11 @@ class DemBackend final : public Backend {
   // thread already in the next step cannot change what a slower one reads for this one.
   void publish(int t, std::int64_t next) {
     ThreadFlags& f = flags_[t];
-    barrier_.payload(t).rebuild_at[next & 1].store(f.rebuild ? next : 0, std::memory_order_relaxed);
+    StepSignals& signals = barrier_.payload(t);
+    signals.rebuild_at[next & 1].store(f.rebuild ? next : 0, std::memory_order_relaxed);
     f.rebuild = false;
-    if (f.failure.kind && barrier_.payload(t).failed_at.load(std::memory_order_relaxed) == INT64_MAX)
-      barrier_.payload(t).failed_at.store(next - 1, std::memory_order_relaxed);
+    if (f.failure.kind && signals.failed_at.load(std::memory_order_relaxed) == INT64_MAX)
+      signals.failed_at.store(next - 1, std::memory_order_relaxed);
   }
 
   double max_overlap_ratio() const override { return max_overlap_; }
@@ -935,7 +937,11 @@ class DemBackend final : public Backend {
       int lo = std::max(0, part_[t - 1] - 1), hi = n;
       while (lo < hi) {
         const int mid = lo + (hi - lo) / 2;
-        if (work_before(mid + 1) >= bound) hi = mid; else lo = mid + 1;
+        if (work_before(mid + 1) >= bound) {
+          hi = mid;
+        } else {
+          lo = mid + 1;
+        }
       }
       part_[t] = std::min(n, lo + 1);
     }
@@ -1063,7 +1069,7 @@ class DemBackend final : public Backend {
   PageVector<int> scratch_int_[2];
   PageVector<double> force_, torque_;     // per tablet (n x 3)
   std::vector<PhaseTimes> times_;         // one per thread
-  std::vector<ThreadFlags> flags_;        // one per thread (own cache line)
+  std::vector<ThreadFlags> flags_;        // one per thread (own line pair)
   dem::ReadyFlags ready_;                 // thread t's cross pairs are computed (by t + 1)
   int ready_threads_ = 0;
   struct StepSignals {                    // what a thread tells the others about a step

@@ -1,10 +1,10 @@
-// A sense-reversing spin barrier for the DEM step's phases.
+// Spin barrier and ready flags for the DEM step's phases.
 //
 // Why not `#pragma omp barrier`: libgomp's barrier spins briefly and then sleeps in a futex, and
 // on a virtual machine the wake-up costs 6-10 us (measured here, 2026-12-16; 1.4 us with
-// OMP_WAIT_POLICY=active, which must be set before the program starts). The step has two to
-// three barriers per ~100 us, so that alone costs 20 %. This barrier spins with a pause
-// instruction and yields the core after a while, so an oversubscribed machine still progresses.
+// OMP_WAIT_POLICY=active, which must be set before the program starts), against a step of
+// ~50 us. These spin with a pause instruction and yield the core after a while, so an
+// oversubscribed machine still progresses.
 #pragma once
 #include <atomic>
 #include <cstdint>
