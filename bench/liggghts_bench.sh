@@ -43,6 +43,16 @@ fi
 
 case "$walls" in both) wall_list="primitive mesh" ;; *) wall_list=$walls ;; esac
 
+# The runs per engine: each process count, with 1 process (1 thread) once per CPU in PIN.
+configs=""
+for np in $procs_list; do
+  if [ "$np" = 1 ] && [ -n "$pin_list" ]; then
+    for c in $pin_list; do configs="$configs 1@$c"; done
+  else
+    configs="$configs $np"
+  fi
+done
+
 echo "# LIGGGHTS bench: $(basename "$scene"), ${duration} s of rotation; $(nproc) cores," \
      "load average $(cut -d' ' -f1-3 /proc/loadavg)"
 printf "%-10s %5s %7s %6s %8s %8s %14s %14s %6s %6s %6s %6s %6s\n" walls procs steps atoms \
@@ -55,14 +65,6 @@ for w in $wall_list; do
   # Engine figures: dump only at the first and the last step.
   steps=$(awk '/^variable nsteps/ {print $4}' "$deck/in.drumsim")
   sed -i "s/^variable dumpevery  equal [0-9]*/variable dumpevery  equal $steps/" "$deck/in.drumsim"
-  configs=""
-  for np in $procs_list; do
-    if [ "$np" = 1 ] && [ -n "$pin_list" ]; then
-      for c in $pin_list; do configs="$configs 1@$c"; done
-    else
-      configs="$configs $np"
-    fi
-  done
   for config in $configs; do
     np=${config%@*}
     best=""
@@ -108,14 +110,7 @@ done
 dem_bench=${DEM_BENCH_BIN:-$here/build/bench/drumsim_bench}
 if [ "${DEM_BENCH:-1}" = 1 ] && [ -x "$dem_bench" ]; then
   max_procs=$(echo $procs_list | tr ' ' '\n' | sort -n | tail -1)
-  round=""
-  for np in $procs_list; do
-    if [ "$np" = 1 ] && [ -n "$pin_list" ]; then
-      for c in $pin_list; do round="$round 1@$c"; done
-    else
-      round="$round $np"
-    fi
-  done
+  round=$configs
   [ "$max_procs" -gt 1 ] && round="$round i$max_procs"
   threads=$(for ((r = 1; r <= repeat; r++)); do echo $round; done | tr ' \n' ',,' | sed 's/,*$//')
   echo "# DEM kernel, same scene and dt ($(basename "$dem_bench") --seconds $duration --threads $threads):"
