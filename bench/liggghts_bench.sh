@@ -35,6 +35,9 @@ command -v "$liggghts" > /dev/null || { echo "no liggghts: apt-get install liggg
 work=$(mktemp -d "${TMPDIR:-/tmp}/drumsim-liggghts-bench.XXXXXX")
 [ "${KEEP:-0}" = 1 ] || trap 'rm -rf "$work"' EXIT
 
+# Open MPI: a single process starts no orted daemon (as drumsim runs it; the daemon's fork
+# fails now and then while other MPI jobs start and end).
+export OMPI_MCA_ess_singleton_isolated=1
 mpi_flags=()
 if "$mpirun" --version 2>&1 | grep -q "Open MPI"; then
   mpi_flags+=(--oversubscribe)

@@ -163,6 +163,28 @@ TEST(LiggghtsRun, TwoProcessesGiveTheSameFramesAsOne) {
   EXPECT_NE(text.str().find("on 2 procs"), std::string::npos);
 }
 
+// The child gets this process's environment plus the launch's variables, which replace ours; a
+// single LIGGGHTS process is told not to start Open MPI's daemon (see launch_environment).
+TEST(LiggghtsProcess, ChildGetsOurEnvironmentWithTheLaunchVariables) {
+  TempDir dir("env");
+  setenv("DRUMSIM_TEST_KEPT", "kept", 1);
+  setenv("DRUMSIM_TEST_SET", "ours", 1);
+  liggghts::Process p;
+  p.start({"/bin/sh", "-c", "echo \"$DRUMSIM_TEST_KEPT $DRUMSIM_TEST_SET\""}, dir.str(),
+          "screen.txt", {"DRUMSIM_TEST_SET=launch"});
+  EXPECT_EQ(p.wait(), 0);
+  std::ifstream in(dir.path / "screen.txt");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "kept launch");
+  unsetenv("DRUMSIM_TEST_KEPT");
+  unsetenv("DRUMSIM_TEST_SET");
+
+  const auto one = liggghts::launch_environment(1);
+  EXPECT_NE(std::find(one.begin(), one.end(), "OMPI_MCA_ess_singleton_isolated=1"), one.end());
+  EXPECT_TRUE(liggghts::launch_environment(2).empty());  // mpirun starts its own daemon
+}
+
 // `drumsim run --backend liggghts`, with and without --export-only, on a sparse bed (5 % fill,
 // ~150 tablets) so that settling is quick.
 int drumsim(const std::string& args) {

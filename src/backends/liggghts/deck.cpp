@@ -307,7 +307,8 @@ std::vector<DeckFile> build_deck(const Model& m, const State& s, const DeckSpec&
           "if [ \"$np\" -gt 1 ]; then\n"
           "  exec mpirun -np \"$np\" \"${LIGGGHTS:-liggghts}\" -in %s -log %s\n"
           "else\n"
-          "  exec \"${LIGGGHTS:-liggghts}\" -in %s -log %s\n"
+          "  # Open MPI: no orted daemon for a single process (drumsim does the same).\n"
+          "  OMPI_MCA_ess_singleton_isolated=1 exec \"${LIGGGHTS:-liggghts}\" -in %s -log %s\n"
           "fi\n",
           kRunScript, spec.procs, spec.procs, kDumpDir, kDeckFile, kLogFile, kDeckFile, kLogFile);
 

@@ -96,7 +96,7 @@ class LiggghtsBackend final : public Backend {
                          "DRUMSIM_MPIRUN; or use --procs 1");
     }
     process_.start(command_line(exe, mpirun, opt_.procs, kDeckFile, kLogFile), dir_,
-                   kScreenFile);
+                   kScreenFile, launch_environment(opt_.procs));
   }
 
   void step(const Model& model, State& s, int n_steps) override {

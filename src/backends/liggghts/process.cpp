@@ -5,12 +5,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <fstream>
+#include <string_view>
 #include <thread>
 
 #include "core/error.h"
@@ -70,11 +72,28 @@ std::vector<std::string> command_line(const std::string& liggghts, const std::st
   return argv;
 }
 
+std::vector<std::string> launch_environment(int procs) {
+  if (procs == 1) return {"OMPI_MCA_ess_singleton_isolated=1"};
+  return {};
+}
+
 void Process::start(const std::vector<std::string>& argv, const std::string& dir,
-                    const std::string& screen_file) {
+                    const std::string& screen_file, const std::vector<std::string>& env) {
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  // The child's environment, built before fork (the child only calls async-signal-safe
+  // functions): ours without the names env sets, then env.
+  auto name_of = [](std::string_view entry) { return entry.substr(0, entry.find('=')); };
+  std::vector<char*> envp;
+  for (char** e = environ; e && *e; ++e) {
+    const std::string_view name = name_of(*e);
+    if (std::none_of(env.begin(), env.end(),
+                     [&](const std::string& x) { return name_of(x) == name; }))
+      envp.push_back(*e);
+  }
+  for (const std::string& x : env) envp.push_back(const_cast<char*>(x.c_str()));
+  envp.push_back(nullptr);
   const std::string screen = dir + "/" + screen_file;
   const int fd = open(screen.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw RunError(screen + ": cannot create: " + std::strerror(errno));
@@ -91,7 +110,7 @@ void Process::start(const std::vector<std::string>& argv, const std::string& dir
     dup2(fd, STDOUT_FILENO);
     dup2(fd, STDERR_FILENO);
     if (chdir(dir.c_str()) != 0) _exit(126);
-    execv(args[0], args.data());
+    execve(args[0], args.data(), envp.data());
     const char msg[] = "drumsim: cannot execute the LIGGGHTS command\n";
     (void)!write(STDERR_FILENO, msg, sizeof msg - 1);
     _exit(127);

@@ -16,6 +16,13 @@ std::string find_mpirun();
 std::vector<std::string> command_line(const std::string& liggghts, const std::string& mpirun,
                                       int procs, const std::string& deck, const std::string& log);
 
+// Variables added to (or replacing those in) the child's environment for a run on `procs`
+// processes. For 1 process, OMPI_MCA_ess_singleton_isolated=1: Open MPI's singleton start
+// otherwise forks an `orted` daemon it does not need (LIGGGHTS spawns nothing), and that start
+// failed now and then under the test suite's load ("Unable to start a daemon on the local
+// node", about once in ten `ctest -j2` runs; docs/liggghts.md). Harmless for other MPIs.
+std::vector<std::string> launch_environment(int procs);
+
 class Process {
  public:
   Process() = default;
@@ -24,9 +31,10 @@ class Process {
   Process& operator=(const Process&) = delete;
 
   // Starts argv in `dir` with stdout and stderr appended to `screen_file`, in its own process
-  // group. Throws RunError when it cannot start.
+  // group, with this process's environment plus `env` ("NAME=value" entries, replacing a
+  // variable of the same name). Throws RunError when it cannot start.
   void start(const std::vector<std::string>& argv, const std::string& dir,
-             const std::string& screen_file);
+             const std::string& screen_file, const std::vector<std::string>& env = {});
   // True while running; after it ended, exit_code() tells how (-signal for a signal).
   bool running();
   int exit_code() const { return exit_code_; }
