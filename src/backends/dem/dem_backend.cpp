@@ -194,6 +194,8 @@ constexpr int kBlock = 16;
 // How far ahead of the sweep thread t fetches its boundary rows and cross-pair results once
 // thread t + 1 has computed them (rows; results).
 constexpr int kFetchAheadRows = 3 * kBlock, kFetchAheadResults = 96;
+// How many cross pairs ahead of its computation thread t + 1 fetches the pair's owner row.
+constexpr int kFetchAheadCross = 16;
 
 // Sweep modes: forces only (init), forces + second half kick (a call's last step), or also the
 // next step's first half kick and drift (every other step).
@@ -730,8 +732,15 @@ class DemBackend final : public Backend {
                    ThreadFlags& flags) {
     ContactBatch& b = *batches_[t];
     // The owner's rows with cross pairs were written by its core at the end of the last step:
-    // ask for all their lines at once rather than miss on them one by one.
-    prefetch_boundary(s, first_cross_row_[t - 1], part_[t], false);
+    // each pair's owner row is fetched kFetchAheadCross pairs ahead, not the whole range at once
+    // (that also pulled the rows in between, which have no cross pair, and stalled on the
+    // core's miss buffers: cross pairs 0.047 -> 0.040 s per simulated second);
+    auto fetch_owner = [&](int c) {
+      const int i = neighbors_.first_of(cross_[c]);
+      for (const PageVector<double>* a : {&s.pos, &s.vel, &s.omega})
+        prefetch_lines(a->data() + 3 * i, a->data() + 3 * i + 3, false);
+    };
+    for (int c = c0; c < std::min(c1, c0 + kFetchAheadCross); ++c) fetch_owner(c);
     // and the flags and results it is about to write, which the owner read last step
     prefetch_lines(cross_touching_.data() + c0, cross_touching_.data() + c1, true);
     prefetch_lines(cross_result_.data() + kCrossResult * c0,
@@ -746,6 +755,7 @@ class DemBackend final : public Backend {
     };
     for (int c = c0; c < c1; ++c) {
       const int k = cross_[c];
+      if (c + kFetchAheadCross < c1) fetch_owner(c + kFetchAheadCross);
       cross_touching_[c] = gather_pair(model, s, k, neighbors_.first_of(k), neighbors_.partner(k),
                                        c, b);
       if (b.full()) flush(model, b, flags, store);
@@ -874,7 +884,8 @@ class DemBackend final : public Backend {
       for (; p < e; p += 64) __builtin_prefetch(p, 0);
     }
   }
-  // The lines of rows [first, last) that the next thread reads for the cross pairs.
+  // The lines of rows [first, last) that the next thread reads for the cross pairs (the owner
+  // fetches its boundary rows for writing with it).
   static void prefetch_boundary(const State& s, int first, int last, bool write) {
     for (const PageVector<double>* a : {&s.pos, &s.vel, &s.omega})
       prefetch_lines(a->data() + 3 * first, a->data() + 3 * last, write);
