@@ -128,7 +128,12 @@ Command add_compare_command(CLI::App& app) {
                 std::fprintf(stderr, "drumsim: seed %llu (%d of %d)\n",
                              static_cast<unsigned long long>(scene.simulation.seed), k + 1,
                              a->seeds);
-              const Prepared p = prepare_with_progress(scene, true, a->quiet);
+              Prepared p;
+              try {
+                p = prepare_with_progress(scene, true, a->quiet, &g_stop);
+              } catch (const Interrupted&) {
+                break;  // while settling: the report covers the runs that finished
+              }
               for (const std::string& b : backends) {
                 if (g_stop.load()) break;
                 compare::RunRecord rec;

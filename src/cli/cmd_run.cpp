@@ -83,7 +83,7 @@ Command add_run_command(CLI::App& app) {
 #endif
             std::signal(SIGINT, on_signal);
             std::signal(SIGTERM, on_signal);
-            if (a->resume.empty()) p = prepare_with_progress(scene, true, a->quiet);
+            if (a->resume.empty()) p = prepare_with_progress(scene, true, a->quiet, &g_stop);
             const nlohmann::json s = run_job(scene, p, o, a->resume.empty() ? nullptr : &payload);
             if (o.export_only) {
               if (!a->quiet)

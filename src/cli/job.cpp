@@ -33,10 +33,13 @@ void ensure_output_dir(const std::string& dir) {
     throw InputError(dir + ": output directory is not writable");
 }
 
-Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet) {
+Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,
+                               const std::atomic<bool>* stop) {
   const bool show = progress && !quiet && isatty(STDERR_FILENO);
   auto last = std::chrono::steady_clock::now();
   Prepared p = prepare(scene, [&](double t, double vmax) {
+    // Called every 0.02 s of settling: a stop request ends the run before anything is written.
+    if (stop && stop->load()) throw Interrupted("while settling; nothing was written");
     const auto now = std::chrono::steady_clock::now();
     if (!show || now - last < std::chrono::milliseconds(500)) return;
     last = now;

@@ -39,7 +39,8 @@ std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prep
                                       std::string& backend);
 
 // Prepares with a settling progress line on stderr when it is a terminal.
-Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet);
+Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,
+                               const std::atomic<bool>* stop = nullptr);
 
 // Creates a directory (and parents) and checks it is writable; InputError otherwise.
 void ensure_output_dir(const std::string& dir);

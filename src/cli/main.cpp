@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
     } catch (const InputError& e) {
       std::fprintf(stderr, "\ndrumsim: error: %s\n", e.what());
       return kExitBadInput;
+    } catch (const Interrupted& e) {
+      std::fprintf(stderr, "\ndrumsim: interrupted %s\n", e.what());
+      return kExitInterrupted;
     } catch (const RunError& e) {
       std::fprintf(stderr, "\ndrumsim: run failed: %s\n", e.what());
       return kExitRuntime;

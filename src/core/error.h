@@ -25,4 +25,11 @@ class RunError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The user asked to stop (SIGINT, SIGTERM) before anything worth keeping was made (e.g. while
+// settling). The CLI exits with kExitInterrupted.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace drumsim

@@ -44,6 +44,33 @@ double reference_impact_speed(const Scene& scene, double max_initial_speed) {
   return std::max(v, 2.0 * max_initial_speed);
 }
 
+// "FILE: " for a scene read from a file, else "".
+static std::string where(const Scene& scene) {
+  return scene.source_path.empty() ? std::string() : scene.source_path + ": ";
+}
+
+void check_step_count(const Scene& scene, const char* key, double value, double seconds,
+                      const TimeStepInfo& ts) {
+  const double steps = seconds / ts.dt;
+  if (steps <= kMaxSteps) return;  // (NaN cannot reach here: the scene's values are finite)
+  char span[64] = "";
+  if (seconds != value) std::snprintf(span, sizeof span, " (up to %g s)", seconds);
+  char from[96] = "";
+  if (ts.automatic)
+    std::snprintf(from, sizeof from, " (dt \"auto\": the Hertz contact time at %.3g m/s)",
+                  ts.v_ref);
+  char buf[640];
+  std::snprintf(buf, sizeof buf,
+                "%s = %g s%s is %.3g steps of dt = %.3g s%s; the limit is %.0e steps. Check %s "
+                "and %s.",
+                key, value, span, steps, ts.dt, from, kMaxSteps, key,
+                ts.automatic ? "what sets the contact time: the tablets' size, "
+                               "material.*.youngs_modulus, and the impact speed (world.gravity, "
+                               "drum.rpm)"
+                             : "simulation.dt");
+  throw InputError(where(scene) + buf);
+}
+
 TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& radius,
                                double max_initial_speed) {
   TimeStepInfo info;
@@ -76,9 +103,11 @@ TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& ra
                     "%.3g s or dt = \"auto\" (%.3g s).",
                     info.dt, info.v_ref, info.contact_time, info.contact_time / info.dt,
                     kMinStepsPerContact, info.contact_time / kMinStepsPerContact, dt_auto);
-      throw InputError(buf);
+      throw InputError(where(scene) + buf);
     }
   }
+  check_step_count(scene, "simulation.duration", scene.simulation.duration, scene.simulation.duration,
+                   info);
   return info;
 }
 

@@ -28,6 +28,16 @@ inline constexpr double kAutoStepsPerContact = 30.0;
 inline constexpr double kMinStepsPerContact = 10.0;
 inline constexpr double kAutoRayleighFraction = 0.2;
 
+// The most steps a run (simulation.duration) or the settling (simulation.settle, up to
+// kMaxSettleFactor times it) may take: ~25 hours of the default scene at 10 M particle-steps/s,
+// and far below where step counts overflow. More means a time step or a duration off by orders
+// of magnitude.
+inline constexpr double kMaxSteps = 1e9;
+// Throws InputError naming the scene file and `key` (whose value is `value` seconds) unless the
+// `seconds` it makes the run simulate are at most kMaxSteps steps of ts.dt.
+void check_step_count(const Scene& scene, const char* key, double value, double seconds,
+                      const TimeStepInfo& ts);
+
 // The reference impact speed: the fastest of free fall across the drum (or 0.5 m/s without a
 // drum), the drum wall speed, and the fastest initial tablet speed.
 double reference_impact_speed(const Scene& scene, double max_initial_speed);

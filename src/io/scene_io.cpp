@@ -177,8 +177,14 @@ class TomlReader final : public SchemaVisitor {
   [[noreturn]] void fail_at(const toml::node* n, const std::string& full,
                             const std::string& msg) const {
     std::string where = origin_;
-    if (overridden_.count(full))
-      where = "command line (--set " + full + ")";
+    // The key, a table above it or a key below it came from --set: blame the command line.
+    std::string given;
+    for (const std::string& o : overridden_)
+      if (o == full || o.rfind(full + ".", 0) == 0 || full.rfind(o + ".", 0) == 0 ||
+          full.rfind(o + "[", 0) == 0)
+        given = o;
+    if (!given.empty())
+      where = "command line (--set " + given + ")";
     else if (n && n->source().begin.line > 0)
       where += ":" + std::to_string(n->source().begin.line);
     throw InputError(where + ": key '" + full + "': " + msg);
@@ -404,6 +410,10 @@ std::string apply_override(toml::table& root, const std::string& assignment) {
   if (eq == std::string::npos || eq == 0)
     throw InputError("--set " + assignment + ": expected key.path=value");
   const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+  if (key.back() == '.' || key.front() == '.')
+    throw InputError("--set " + assignment + ": bad key path '" + key + "'");
+  if (value.find_first_of("\r\n") != std::string::npos)
+    throw InputError("--set " + key + "=...: the value spans lines; give one value");
   std::vector<std::string> parts;
   std::stringstream ss(key);
   for (std::string p; std::getline(ss, p, '.');) {

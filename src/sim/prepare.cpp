@@ -71,9 +71,10 @@ Prepared prepare(const Scene& scene, const SettleProgress& progress) {
     BackendOptions opts;
     auto dem = make_backend("dem", opts);
     dem->init(still, p.state);
-    const int chunk = std::max(1, static_cast<int>(std::lround(0.02 / still.dt)));
     const double t_min = scene.simulation.settle;
     const double t_max = std::max(kMaxSettleFactor * scene.simulation.settle, 0.5);
+    check_step_count(scene, "simulation.settle", t_min, t_max, p.timestep);
+    const int chunk = std::max(1, static_cast<int>(std::lround(0.02 / still.dt)));
     SettleReport& r = p.settle;
     r.performed = true;
     for (;;) {

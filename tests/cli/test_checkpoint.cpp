@@ -116,6 +116,33 @@ TEST_F(Checkpoint, InterruptWritesACheckpointAndExitsCleanly) {
   EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
 }
 
+// SIGINT while settling (nothing made yet): exit 130 at the next 0.02 s of settling, nothing
+// written. It used to be ignored until settling ended (minutes, or never for absurd scenes).
+TEST(Interrupt, WhileSettlingExitsAt130AndWritesNothing) {
+  const fs::path d = fs::temp_directory_path() / "drumsim_int_settle";
+  fs::remove_all(d);
+  // Settling lasts at least simulation.settle = 600 s of simulated time: hours of wall time.
+  const pid_t pid = spawn({"run", std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
+                           "--out", d.string(), "--set", "tablets.count=150", "--set",
+                           "simulation.settle=600", "--quiet"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // past the handler's install
+  kill(pid, SIGINT);
+  // It must exit by itself (exit code 130, not killed by the signal) within 20 s.
+  int status = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(20)) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      FAIL() << "still settling 20 s after SIGINT";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_FALSE(fs::exists(d));
+}
+
 TEST_F(Checkpoint, CorruptedTruncatedOrForeignCheckpointsAreRefused) {
   const fs::path d = fs::temp_directory_path() / "drumsim_ckpt_bad";
   fs::remove_all(d);

@@ -64,6 +64,35 @@ TEST(Cli, TooLargeTimeStepIsRefused) {
   EXPECT_NE(r.output.find("cannot resolve a contact"), std::string::npos) << r.output;
 }
 
+// Values that would make a run or its settling take more than kMaxSteps steps (hours to years,
+// or an overflowing step count) are refused up front, naming the scene file and the key, and
+// nothing is written. Each of these once hung in settling or ran 1 step and exited 0.
+TEST(Cli, RunsOfAbsurdlyManyStepsAreRefusedNamingTheKey) {
+  const fs::path d = scratch("steps");
+  const std::string scene = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml";
+  const std::array<std::array<const char*, 2>, 6> cases = {{
+      {"simulation.duration=1e300", "simulation.duration = 1e+300 s is"},
+      {"simulation.dt=1e-300", "simulation.duration = 10 s is 1e+301 steps of dt = 1e-300 s"},
+      {"material.tablet.youngs_modulus=1e300", "youngs_modulus"},
+      {"world.gravity=[0.0,-1e300,0.0]", "world.gravity"},
+      {"simulation.settle=1e300", "simulation.settle = 1e+300 s (up to 1e+301 s)"},
+      {"backend.bullet.dt=1e-12", "backend.bullet.dt = 1e-12 s is too short"},
+  }};
+  for (const auto& [set, expected] : cases) {
+    const Result r = drumsim("run " + scene + " --set " + set + " --set tablets.fill=0.05" +
+                             (std::string(set).rfind("backend.bullet", 0) == 0 ? " --backend bullet"
+                                                                               : "") +
+                             " --out " + (d / "out").string());
+    EXPECT_EQ(r.code, 2) << set << ": " << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << set << ": " << r.output;
+    if (std::string(set).rfind("backend.bullet", 0) != 0) {
+      EXPECT_NE(r.output.find("yamane1995.toml: "), std::string::npos) << set << ": " << r.output;
+      EXPECT_FALSE(fs::exists(d / "out")) << set;
+    }
+    fs::remove_all(d / "out");
+  }
+}
+
 TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
   const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
                            "/scenes/yamane1995.toml --set drum.diameter=3.0 --set drum.length=3.0 "

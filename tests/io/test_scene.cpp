@@ -130,6 +130,15 @@ TEST(Scene, BadOverrideNamesTheCommandLine) {
   EXPECT_NE(e.find("command line (--set drum.rpm)"), std::string::npos) << e;
   EXPECT_NE(error_of("", {"drum.nope=1"}).find("unknown key"), std::string::npos);
   EXPECT_NE(error_of("", {"norpm"}).find("key.path=value"), std::string::npos);
+  // A table the override made, or a key under an overridden array, is the command line's too.
+  EXPECT_NE(error_of("", {"drumm.rpm=5"}).find("command line (--set drumm.rpm): key 'drumm'"),
+            std::string::npos);
+  EXPECT_NE(error_of("", {"planes=[{point=[0,0,0],normal=[0,0,0]}]"})
+                .find("command line (--set planes): key 'planes[0].normal'"),
+            std::string::npos);
+  // Not silently read as something else: a trailing dot, a value over several lines.
+  EXPECT_NE(error_of("", {"drum.rpm.=5"}).find("bad key path 'drum.rpm.'"), std::string::npos);
+  EXPECT_NE(error_of("", {"drum.rpm=5\ndrum.rpm=7"}).find("spans lines"), std::string::npos);
 }
 
 TEST(Scene, MissingFileIsAnInputError) {

@@ -49,13 +49,24 @@ class BulletBackend final : public Backend {
 
  private:
   // Refuses a Bullet step in which the fastest expected tablet moves more than its radius
-  // (docs/bullet.md: at 1/240 s the bed of 4 mm tablets turns to mush).
+  // (docs/bullet.md: at 1/240 s the bed of 4 mm tablets turns to mush), and one so short that
+  // a step of the run takes more than kMaxStepsPerStep of them (1e-12 s would run for days).
+  static constexpr double kMaxStepsPerStep = 1e4;
   void check_settings(const Model& model) const {
     const double g = norm(model.gravity);
     const double v = model.drum_enabled ? std::sqrt(4 * g * model.drum_radius) +
                                               std::abs(model.omega) * model.drum_radius
                                         : 1.0;
     const double limit = model.r_min / v;
+    if (!(model.dt / def_.dt <= kMaxStepsPerStep)) {
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "backend.bullet.dt = %g s is too short: %.3g Bullet steps for each %.3g s step "
+                    "of the run (at most %.0f). Use backend.bullet.dt >= %.3g s.",
+                    def_.dt, model.dt / def_.dt, model.dt, kMaxStepsPerStep,
+                    model.dt / kMaxStepsPerStep);
+      throw InputError(buf);
+    }
     if (def_.dt > limit) {
       char buf[320];
       std::snprintf(buf, sizeof buf,
