@@ -87,6 +87,7 @@ struct State {
 struct TabletSet {
   std::vector<int> id;
   std::vector<double> radius, pos, vel, omega;  // (n), (n x 3) ...
+  std::vector<long> source_line;  // read from a CSV: each tablet's line in it; else empty
   int size() const { return static_cast<int>(radius.size()); }
 };
 

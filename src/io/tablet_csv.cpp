@@ -115,6 +115,7 @@ TabletSet read_initial_csv(std::istream& in, const std::string& path) {
       t.omega.push_back(p[7 + d]);
     }
     t.radius.push_back(p[10]);
+    t.source_line.push_back(line_no);
   }
   if (t.size() == 0) throw InputError(path + ": no tablets (only a header)");
   return t;

@@ -66,12 +66,16 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
         } else if (x < lo[0] || x > hi[0] || y < lo[1] || y > hi[1] || z < lo[2] || z > hi[2]) {
           continue;
         }
-        sites.push_back({x, y, z, 0});
+        bool clear = true;  // and on the tablets' side of every plane (normals are unit)
+        for (const PlaneDef& p : scene.planes)
+          clear = clear && dot(Vec3{x, y, z} - p.point, p.normal) >= margin;
+        if (clear) sites.push_back({x, y, z, 0});
       }
   if (static_cast<int>(sites.size()) < count)
     throw InputError("tablets: " + std::to_string(count) + " tablets do not fit into the drum (" +
                      std::to_string(sites.size()) +
-                     " places at the fill spacing); lower tablets.count or tablets.fill");
+                     " places at the fill spacing, inside the drum and its planes); lower tablets.count or "
+                     "tablets.fill");
 
   // Lowest sites first (along gravity), ties in random order.
   const Vec3 g = norm(scene.world.gravity) > 0 ? normalized(scene.world.gravity) : Vec3{0, -1, 0};

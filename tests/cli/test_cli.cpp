@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "common/run_cli.h"
@@ -53,6 +54,51 @@ TEST(Cli, BadInitialCsvExitsTwoAndWritesNothing) {
   EXPECT_NE(r.output.find("t.csv:2: column 'r': radius must be > 0"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+// An initial CSV the run cannot start from: refused with its line, before anything is written
+// (it used to fail as "unstable at step 1", exit 1, with advice about the time step).
+TEST(Cli, InitialTabletsThatCannotStartAreRefusedNamingTheLine) {
+  const fs::path d = scratch("csv_geometry");
+  const std::string head = "id,x,y,z,vx,vy,vz,wx,wy,wz,r\n0,0,-0.02,0,0,0,0,0,0,0,0.002\n";
+  const std::array<std::array<const char*, 2>, 3> cases = {{
+      {"1,0,-0.02,0.0001,0,0,0,0,0,0,0.002\n", "t.csv:2: tablet 0 and tablet 1 (line 3) overlap"},
+      {"1,1.0,0,0,0,0,0,0,0,0,0.002\n", "t.csv:3: tablet 1 reaches 0.972 m beyond the drum wall"},
+      {"1,0,0,0,0,0,0,0,0,0,1.0\n", "t.csv:3: tablet 1 (r = 1 m) does not fit in the drum"},
+  }};
+  for (const auto& [row, expected] : cases) {
+    write(d / "t.csv", head + row);
+    write(d / "s.toml", "[tablets]\ninitial = \"t.csv\"\n");
+    const Result r = drumsim("run " + (d / "s.toml").string() + " --out " + (d / "out").string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(d / "out"));
+  }
+}
+
+// The random fill keeps to the tablets' side of every plane (it used to fill the whole drum,
+// and the first step failed with tablets far through the plane).
+TEST(Cli, RandomFillKeepsToThePlanes) {
+  const fs::path d = scratch("fill_plane");
+  write(d / "s.toml",
+        "[tablets]\ncount = 60\n[simulation]\nsettle = 0.1\nduration = 0.02\n"
+        "[[planes]]\npoint = [0.0, -0.01, 0.0]\nnormal = [0.0, 1.0, 0.0]\n");
+  const Result r = drumsim("run " + (d / "s.toml").string() + " -q --out " + (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(d / "out" / "initial.csv");
+  std::string line;
+  std::getline(in, line);
+  int rows = 0;
+  while (std::getline(in, line)) {
+    double v[11];
+    char comma;
+    std::istringstream row(line);
+    row >> v[0];
+    for (int k = 1; k < 11; ++k) row >> comma >> v[k];
+    EXPECT_GT(v[2] - v[10], -0.01 - 0.75 * v[10]) << line;  // y - r above the plane, within
+    ++rows;                                                 // the allowed overlap
+  }
+  EXPECT_EQ(rows, 60);
 }
 
 TEST(Cli, TooLargeTimeStepIsRefused) {
