@@ -6,8 +6,9 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
-#include <ctime>
+#include <cstdint>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -103,6 +104,13 @@ Command add_compare_command(CLI::App& app) {
   return {sub, [a]() {
             const std::vector<std::string> backends = parse_backends(a->backends);
             const Scene base = load_scene(a->scene, a->sets);
+            // Seeds seed .. seed + K - 1 must stay scene seeds (TOML integers, at most 2^63 - 1).
+            if (base.simulation.seed >
+                static_cast<std::uint64_t>(INT64_MAX) - static_cast<std::uint64_t>(a->seeds - 1))
+              throw InputError("--seeds " + std::to_string(a->seeds) + ": simulation.seed = " +
+                               std::to_string(base.simulation.seed) +
+                               " + " + std::to_string(a->seeds - 1) +
+                               " passes the largest seed, 9223372036854775807");
             const std::string out = a->out.empty() ? "runs/compare-" + base.name : a->out;
             ensure_output_dir(out);
             std::signal(SIGINT, on_compare_signal);

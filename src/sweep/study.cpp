@@ -269,8 +269,14 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
                       ? (fs::path(path).parent_path() / scene_rel).lexically_normal().string()
                       : scene_rel;
   st.backends = r.strings(*meta, "study", "backends", false);
-  if (st.backends.empty()) st.backends = {"dem"};
   const toml::node* backends_node = meta->get("backends");
+  if (backends_node && st.backends.empty())
+    r.fail(backends_node, "study.backends", "expected a non-empty array of backend names");
+  if (st.backends.empty()) st.backends = {"dem"};
+  for (std::size_t k = 0; k < st.backends.size(); ++k)
+    if (std::find(st.backends.begin(), st.backends.begin() + k, st.backends[k]) !=
+        st.backends.begin() + k)
+      r.fail(backends_node, "study.backends", "backend '" + st.backends[k] + "' given twice");
   if (!backends.empty()) st.backends = backends;
   for (const std::string& b : st.backends) {
     if (std::find(known_backends().begin(), known_backends().end(), b) != known_backends().end())
@@ -285,7 +291,11 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
     for (const toml::node& e : *a) {
       if (!e.is_integer() || *e.value<std::int64_t>() < 0)
         r.fail(n, "study.seeds", "expected a non-empty array of integers >= 0");
-      st.seeds.push_back(static_cast<std::uint64_t>(*e.value<std::int64_t>()));
+      const auto seed = static_cast<std::uint64_t>(*e.value<std::int64_t>());
+      if (std::find(st.seeds.begin(), st.seeds.end(), seed) != st.seeds.end())
+        r.fail(n, "study.seeds", "seed " + std::to_string(seed) + " given twice (the runs would be "
+                                 "the same, in the same directory)");
+      st.seeds.push_back(seed);
     }
   } else {
     st.seeds = {1};
@@ -313,10 +323,18 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
     s.where = r.where(&t);
     s.name = r.string(t, p, "name", "");
     if (s.name.empty()) r.fail(&t, p + ".name", "missing: every series needs a name");
+    // The name is a directory of the sweep's output: letters, digits, '_', '-', '.' only.
+    if (s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                 "0123456789_-.") != std::string::npos ||
+        s.name == "." || s.name == "..")
+      r.fail(t.get("name"), p + ".name",
+             "'" + s.name + "': use letters, digits, '_', '-' and '.' (it names a directory)");
     for (const StudySeries& other : st.series)
       if (other.name == s.name) r.fail(t.get("name"), p + ".name", "duplicate series name '" + s.name + "'");
     s.title = r.string(t, p, "title", s.name);
     s.backends = r.strings(t, p, "backends", false);
+    if (t.get("backends") && s.backends.empty())
+      r.fail(t.get("backends"), p + ".backends", "expected a non-empty array of backend names");
     for (const std::string& b : s.backends)
       if (std::find(known_backends().begin(), known_backends().end(), b) == known_backends().end())
         r.fail(t.get("backends"), p + ".backends", "unknown backend '" + b + "'");

@@ -139,6 +139,18 @@ TEST(Cli, RunsOfAbsurdlyManyStepsAreRefusedNamingTheKey) {
   }
 }
 
+// compare runs seeds seed .. seed + K - 1: past 2^63 - 1 its scene.resolved.toml could not be
+// read back (it was written and exited 0).
+TEST(Cli, CompareSeedsPastTheLargestSeedAreRefused) {
+  const fs::path d = scratch("seed_overflow");
+  const Result r = drumsim("compare " + std::string(DRUMSIM_SOURCE_DIR) +
+                           "/scenes/yamane1995.toml --backends dem --seeds 3 --set "
+                           "simulation.seed=9223372036854775807 --out " + (d / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("passes the largest seed"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
 TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
   const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
                            "/scenes/yamane1995.toml --set drum.diameter=3.0 --set drum.length=3.0 "

@@ -191,5 +191,34 @@ labels = ["one"]
   EXPECT_NE(error_of("/nonexistent/study.toml").find("study file not found"), std::string::npos);
 }
 
+// What would have run the same thing twice, or silently something else: an empty backend list
+// (it became ["dem"]), a seed or a backend given twice (two runs in one directory at once), a
+// series name that is not a plain directory name.
+TEST(Study, EmptyOrRepeatedListsAndPathLikeNamesAreErrors) {
+  const std::string series = kTwoByTwo;
+  EXPECT_NE(error_of(write_study("nobackends", "backends = []\n" + series))
+                .find("nobackends.toml:3: key 'study.backends': expected a non-empty array"),
+            std::string::npos)
+      << error_of(write_study("nobackends", "backends = []\n" + series));
+  EXPECT_NE(error_of(write_study("twobackends", "backends = [\"dem\", \"dem\"]\n" + series))
+                .find("backend 'dem' given twice"),
+            std::string::npos);
+  EXPECT_NE(error_of(write_study("twoseeds", "seeds = [1, 1]\n" + series))
+                .find("key 'study.seeds': seed 1 given twice"),
+            std::string::npos);
+  std::string evil = series;
+  evil.replace(evil.find("\"loading\""), 9, "\"../evil\"");
+  EXPECT_NE(error_of(write_study("pathname", evil))
+                .find("key 'series[0].name': '../evil': use letters, digits"),
+            std::string::npos)
+      << error_of(write_study("pathname", evil));
+  std::string none = series;
+  none.replace(none.find("name = \"loading\""), 16, "name = \"loading\"\nbackends = []");
+  EXPECT_NE(error_of(write_study("seriesnobackends", none))
+                .find("key 'series[0].backends': expected a non-empty array"),
+            std::string::npos)
+      << error_of(write_study("seriesnobackends", none));
+}
+
 }  // namespace
 }  // namespace drumsim
