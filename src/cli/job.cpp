@@ -153,9 +153,33 @@ std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prep
   return payload;
 }
 
+static nlohmann::json run_job_in(const Scene& scene, const Prepared& prepared,
+                                 const JobOptions& o, const std::vector<std::uint8_t>* resume);
+
 nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOptions& o,
                        const std::vector<std::uint8_t>* resume) {
+  namespace fs = std::filesystem;
+  const bool fresh_dir = !fs::exists(o.out_dir);
   ensure_output_dir(o.out_dir);
+  const std::string dir = o.out_dir;
+  try {
+    return run_job_in(scene, prepared, o, resume);
+  } catch (const InputError&) {
+    // Bad input found while setting up (a backend's settings, LIGGGHTS missing): exit 2 writes
+    // nothing, so take back what this run wrote before it knew.
+    std::error_code ec;
+    if (fresh_dir) {
+      fs::remove_all(dir, ec);
+    } else if (!resume) {
+      for (const char* f : {"scene.resolved.toml", "initial.csv"}) fs::remove(dir + "/" + f, ec);
+    }
+    throw;
+  }
+}
+
+// run_job after its output directory exists.
+static nlohmann::json run_job_in(const Scene& scene, const Prepared& prepared,
+                                 const JobOptions& o, const std::vector<std::uint8_t>* resume) {
   const std::string dir = o.out_dir;
   Model model = prepared.model;
   State state = prepared.state;

@@ -131,10 +131,10 @@ TEST(Cli, RunsOfAbsurdlyManyStepsAreRefusedNamingTheKey) {
                              " --out " + (d / "out").string());
     EXPECT_EQ(r.code, 2) << set << ": " << r.output;
     EXPECT_NE(r.output.find(expected), std::string::npos) << set << ": " << r.output;
-    if (std::string(set).rfind("backend.bullet", 0) != 0) {
+    if (std::string(set).rfind("backend.bullet", 0) != 0)  // (Bullet's is found by its backend)
       EXPECT_NE(r.output.find("yamane1995.toml: "), std::string::npos) << set << ": " << r.output;
-      EXPECT_FALSE(fs::exists(d / "out")) << set;
-    }
+    // Nothing written, not even the scene and packing written before the backend started.
+    EXPECT_FALSE(fs::exists(d / "out")) << set;
     fs::remove_all(d / "out");
   }
 }
@@ -149,6 +149,20 @@ TEST(Cli, CompareSeedsPastTheLargestSeedAreRefused) {
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("passes the largest seed"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+// A backend refusing its settings (exit 2) leaves an existing output directory as it was: only
+// the files this run wrote are taken back.
+TEST(Cli, RefusedSettingsLeaveAnExistingOutputDirectoryAsItWas) {
+  const fs::path d = scratch("refused_existing");
+  write(d / "mine.txt", "keep me\n");
+  const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
+                           "/scenes/yamane1995.toml --set tablets.fill=0.05 --backend bullet "
+                           "--set backend.bullet.dt=1.0 --out " + d.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(fs::exists(d / "mine.txt"));
+  EXPECT_FALSE(fs::exists(d / "initial.csv"));
+  EXPECT_FALSE(fs::exists(d / "scene.resolved.toml"));
 }
 
 TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
