@@ -35,7 +35,7 @@ Command add_analyze_command(CLI::App& app) {
       ->required();
   sub->add_option("--scene", a->scene, "Scene file: drum, spray zone and analysis settings")
       ->required();
-  sub->add_option("--out", a->out, "Output directory (default: <trajectory dir>/analysis)");
+  sub->add_option("--out", a->out, "Output directory (default: <trajectory dir>/analysis)")->check(kNonEmpty);
   sub->add_flag("--frame-alpha", a->frame_alpha, "Also write frame_alpha.csv (t,id,alpha)");
   sub->add_option("--set", a->sets, "Override a scene key: key.path=value (repeatable)");
   sub->add_option("--format", a->format, "auto | csv | lammps")
@@ -44,7 +44,7 @@ Command add_analyze_command(CLI::App& app) {
   sub->add_option("--dt", a->dt,
                   "LAMMPS dumps: seconds per TIMESTEP (default: the scene's simulation.dt, "
                   "\"auto\" resolved as for a run)")
-      ->check(CLI::PositiveNumber);
+      ->check(kFinitePositive);
   sub->add_option("--step0", a->step0, "LAMMPS dumps: TIMESTEP at which rotation started")
       ->capture_default_str();
   sub->add_flag("--quiet,-q", a->quiet, "No informational output");

@@ -94,7 +94,7 @@ Command add_compare_command(CLI::App& app) {
   sub->add_option("--seeds", a->seeds, "Number of fills: seeds scene seed + 0 .. K-1")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  sub->add_option("--out", a->out, "Output directory (default runs/compare-<scene-name>)");
+  sub->add_option("--out", a->out, "Output directory (default runs/compare-<scene-name>)")->check(kNonEmpty);
   sub->add_option("--threads", a->threads, "Threads for the DEM kernel")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();

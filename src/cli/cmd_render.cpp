@@ -231,14 +231,15 @@ Command add_render_command(CLI::App& app) {
   auto a = std::make_shared<RenderArgs>();
   CLI::App* sub = app.add_subcommand("render", "Render PNG snapshots of a saved run (headless)");
   sub->add_option("input", a->input, "Run directory or trajectory.csv")->required();
-  auto* time = sub->add_option("--time", a->time, "Render the saved frame nearest to T [s]");
+  auto* time = sub->add_option("--time", a->time, "Render the saved frame nearest to T [s]")
+                   ->check(kFiniteNonNegative);
   sub->add_flag("--all", a->all, "Render every saved frame (into --out DIR)")->excludes(time);
   sub->add_option("--camera", a->camera, "end | oblique | nozzle (default: scene [render])");
   sub->add_option("--color", a->color,
                   "uniform | id | alpha | coating | speed (default: scene [render])");
   sub->add_option("--size", a->size, "Image size WxH in pixels (default: scene [render])");
   sub->add_option("--out", a->out,
-                  "Output PNG (default RUN_DIR/render_<camera>_<color>_t<T>.png); with --all, a "
+                  "Output PNG (default RUN_DIR/render_<camera>_<color>_t<T>.png)->check(kNonEmpty); with --all, a "
                   "directory (default RUN_DIR/render_<camera>)");
   sub->add_option("--scene", a->scene, "Scene file (default: the run's scene.resolved.toml)");
   sub->add_option("--set", a->sets,

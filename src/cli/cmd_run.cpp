@@ -32,7 +32,7 @@ Command add_run_command(CLI::App& app) {
                   "Continue the interrupted run in this directory from its checkpoint")
       ->excludes(scene_opt);
   sub->add_option("--backend", a->backend, "Solver backend: dem | bullet | liggghts")->capture_default_str();
-  sub->add_option("--out", a->out, "Output directory (default runs/<scene-name>)");
+  sub->add_option("--out", a->out, "Output directory (default runs/<scene-name>)")->check(kNonEmpty);
   sub->add_option("--threads", a->threads, "Threads for the DEM kernel")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();

@@ -153,7 +153,7 @@ Command add_sweep_command(CLI::App& app) {
   sub->add_option("--jobs,-j", a->jobs, "Runs at a time (each single-threaded)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
-  sub->add_option("--out", a->out, "Output directory (default runs/studies/<study-name>)");
+  sub->add_option("--out", a->out, "Output directory (default runs/studies/<study-name>)")->check(kNonEmpty);
   sub->add_option("--set", a->sets,
                   "Override for every case: a scene key (key.path=value) or study.seeds / "
                   "study.backends (repeatable)");

@@ -472,6 +472,20 @@ void validate(Scene& s, const TomlReader& r) {
   }
   if (s.drum.enabled && s.tablets.diameter >= 0.5 * s.drum.diameter)
     fail("tablets.diameter", "tablets must be smaller than half the drum diameter");
+  // Settings that leave the analysis nothing (it used to report 0 samples and exit 0).
+  char buf[160];
+  if (s.analysis.start >= s.simulation.duration) {
+    std::snprintf(buf, sizeof buf, "%g s leaves no time to analyse: simulation.duration = %g s",
+                  s.analysis.start, s.simulation.duration);
+    fail("analysis.start", buf);
+  }
+  if (s.output.sample_interval > s.simulation.duration - s.analysis.start) {
+    std::snprintf(buf, sizeof buf,
+                  "%g s is longer than the analysed time (simulation.duration - analysis.start "
+                  "= %g s)",
+                  s.output.sample_interval, s.simulation.duration - s.analysis.start);
+    fail("output.sample_interval", buf);
+  }
 }
 
 Scene parse_tree(toml::table& root, const std::string& origin,

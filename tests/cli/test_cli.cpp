@@ -177,6 +177,14 @@ TEST(Cli, BadOptionExitsTwo) {
   EXPECT_EQ(drumsim("run").code, 2);
   EXPECT_EQ(drumsim("run x.toml --threads 0").code, 2);
   EXPECT_EQ(drumsim("frobnicate").code, 2);
+  // An empty --out silently meant the default directory; --dt nan got past the option check.
+  EXPECT_NE(drumsim("run x.toml --out ''").output.find("--out: must not be empty"),
+            std::string::npos);
+  for (const char* dt : {"nan", "inf", "0", "-1"})
+    EXPECT_NE(drumsim(std::string("analyze x.csv --dt ") + dt)
+                  .output.find("--dt: expected a finite number > 0"),
+              std::string::npos)
+        << dt;
 }
 
 TEST(Cli, ShortRunWritesEveryOutput) {

@@ -123,6 +123,14 @@ TEST(Scene, CrossKeyRulesAreChecked) {
   EXPECT_NE(error_of("[drum]\nenabled = false\n").find("without a drum"), std::string::npos);
   EXPECT_NE(error_of("[[planes]]\npoint = [0,0,0]\nnormal = [0,0,0]\n").find("planes[0].normal"),
             std::string::npos);
+  // Nothing left to analyse: the analysis starting after the run, or sampling less than once.
+  EXPECT_NE(error_of("[simulation]\nduration = 1.0\n[analysis]\nstart = 1.0\n")
+                .find("key 'analysis.start': 1 s leaves no time to analyse"),
+            std::string::npos);
+  EXPECT_NE(error_of("[simulation]\nduration = 1.0\n[analysis]\nstart = 0.5\n"
+                     "[output]\nsample_interval = 0.6\n")
+                .find("key 'output.sample_interval': 0.6 s is longer than the analysed time"),
+            std::string::npos);
 }
 
 TEST(Scene, BadOverrideNamesTheCommandLine) {

@@ -81,6 +81,13 @@ TEST(RenderCli, BadInputsExitTwo) {
   const fs::path d = fake_run("bad");
   EXPECT_EQ(drumsim("render " + d.string() + " --camera sideways").code, 2);
   EXPECT_EQ(drumsim("render " + d.string() + " --size 12").code, 2);
+  // NaN and infinity used to render some frame (t = 0.5 s, t = 0) and exit 0.
+  for (const char* t : {"nan", "inf", "-1"}) {
+    const Result bad = drumsim("render " + d.string() + " --time " + t);
+    EXPECT_EQ(bad.code, 2) << t;
+    EXPECT_NE(bad.output.find("--time: expected a finite number >= 0"), std::string::npos)
+        << bad.output;
+  }
   EXPECT_EQ(drumsim("render " + (d / "none.csv").string()).code, 2);
   EXPECT_EQ(drumsim("render " + d.string() + " --video").code, 2);  // needs --all
   fs::remove(d / "scene.resolved.toml");
