@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <set>
 #include <toml++/toml.h>
@@ -175,6 +176,11 @@ std::uint64_t fingerprint(const Scene& scene) {
 // A fill given as a fraction becomes its tablet count, so that "fill 0.30" and "911 tablets"
 // are the same scene.
 void make_count_explicit(Scene& s, const std::string& where) {
+  // An initial CSV is read when the run starts: a missing one is a study error now, not a
+  // failed run later.
+  if (!s.tablets.initial.empty() && !std::ifstream(s.tablets.initial))
+    throw InputError("tablets.initial = \"" + s.tablets.initial +
+                     "\": cannot open (missing or unreadable)");
   if (!s.tablets.initial.empty() || s.tablets.count > 0) return;
   const int n = tablets_for_fill(s);
   if (n < 1) throw InputError(where + ": the fill gives no tablets; raise tablets.fill");
@@ -516,7 +522,11 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
     std::vector<std::string> overrides;
     for (const StudySetting& x : st.set) overrides.push_back(x.key + "=" + x.value);
     Scene b = load_scene(st.base_scene, overrides);
-    make_count_explicit(b, st.base_scene);
+    try {
+      make_count_explicit(b, st.base_scene);
+    } catch (const InputError& e) {
+      throw InputError(st.base_scene + ": " + e.what());
+    }
     for (int k = 0; k < static_cast<int>(st.points.size()) && st.trace_point < 0; ++k)
       if (fingerprint(st.points[k].scene) == fingerprint(b)) st.trace_point = k;
     if (st.trace_point < 0) st.trace_point = 0;

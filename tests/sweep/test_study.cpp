@@ -212,6 +212,13 @@ TEST(Study, EmptyOrRepeatedListsAndPathLikeNamesAreErrors) {
                 .find("key 'series[0].name': '../evil': use letters, digits"),
             std::string::npos)
       << error_of(write_study("pathname", evil));
+  // A missing initial CSV is found when the study is read, not when its run starts.
+  const std::string missing = write_study("missingcsv",
+                                          "[[series]]\nname = \"csv\"\n[[series.vary]]\n"
+                                          "key = \"tablets.initial\"\nvalues = [\"/nonexistent.csv\"]\n");
+  EXPECT_NE(error_of(missing).find("tablets.initial = \"/nonexistent.csv\": cannot open"),
+            std::string::npos)
+      << error_of(missing);
   std::string none = series;
   none.replace(none.find("name = \"loading\""), 16, "name = \"loading\"\nbackends = []");
   EXPECT_NE(error_of(write_study("seriesnobackends", none))
