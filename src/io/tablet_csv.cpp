@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <string_view>
@@ -79,6 +80,9 @@ class CsvLineParser {
 };
 
 std::ifstream open_input(const std::string& path, const char* what) {
+  std::error_code ec;  // a directory opens as an empty stream: say what it is
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path + ": is a directory; expected the " + std::string(what));
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open " + what + " (missing or unreadable)");
   return in;

@@ -54,6 +54,14 @@ TEST(Cli, BadInitialCsvExitsTwoAndWritesNothing) {
   EXPECT_NE(r.output.find("t.csv:2: column 'r': radius must be > 0"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(d / "out"));
+  // A directory opens as an empty stream: it was reported as "empty file".
+  fs::create_directories(d / "dir.csv");
+  write(d / "s.toml", "[tablets]\ninitial = \"dir.csv\"\n");
+  const Result dir = drumsim("run " + (d / "s.toml").string() + " --out " + (d / "out").string());
+  EXPECT_EQ(dir.code, 2) << dir.output;
+  EXPECT_NE(dir.output.find("dir.csv: is a directory; expected the initial tablets CSV"),
+            std::string::npos)
+      << dir.output;
 }
 
 // An initial CSV the run cannot start from: refused with its line, before anything is written
