@@ -102,6 +102,11 @@ Command add_run_command(CLI::App& app) {
                                : "this backend cannot checkpoint; nothing was kept");
               return 130;
             }
+            if (s.contains("alpha_trace_missing_ids"))  // a warning even with --quiet
+              std::fprintf(stderr,
+                           "drumsim: warning: analysis.alpha_trace_ids %s name no tablet of this "
+                           "run; alpha_trace.csv has none of them\n",
+                           s["alpha_trace_missing_ids"].dump().c_str());
             if (!a->quiet)
               std::fprintf(stderr, "drumsim: wrote %s/summary.json (%.3g M particle-steps/s)\n",
                            o.out_dir.c_str(), s["particle_steps_per_s"].get<double>() * 1e-6);

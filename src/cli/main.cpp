@@ -1,6 +1,7 @@
 // drumsim: tablets tumbling in a rotating coating drum (Yamane et al. 1995, and beyond).
 #include <cstdio>
 #include <exception>
+#include <string>
 #include <vector>
 
 #include "cli/commands.h"
@@ -17,6 +18,20 @@ int main(int argc, char** argv) {
 #endif
   commands.push_back(add_compare_command(app));
   commands.push_back(add_sweep_command(app));
+  // An unknown command word: CLI11 would only say "A subcommand is required".
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string known;
+    bool found = false;
+    for (const auto& [sub, action] : commands) {
+      found = found || sub->get_name() == argv[1];
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!found) {
+      std::fprintf(stderr, "drumsim: unknown command '%s' (commands: %s; drumsim --help)\n",
+                   argv[1], known.c_str());
+      return kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -173,6 +173,20 @@ TEST(Cli, RefusedSettingsLeaveAnExistingOutputDirectoryAsItWas) {
   EXPECT_FALSE(fs::exists(d / "scene.resolved.toml"));
 }
 
+// Trace ids with no tablet (a sweep may vary the count, so not an error): reported in
+// summary.json and, now, on stderr even with --quiet.
+TEST(Cli, TraceIdsWithoutATabletAreWarnedAbout) {
+  const fs::path d = scratch("trace_ids");
+  const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
+                           "/scenes/yamane1995.toml -q --set tablets.count=40 --set "
+                           "simulation.settle=0.05 --set simulation.duration=0.02 --set "
+                           "'analysis.alpha_trace_ids=[0,99999]' --out " + (d / "out").string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: analysis.alpha_trace_ids [99999] name no tablet"),
+            std::string::npos)
+      << r.output;
+}
+
 TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
   const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
                            "/scenes/yamane1995.toml --set drum.diameter=3.0 --set drum.length=3.0 "
@@ -185,6 +199,8 @@ TEST(Cli, BadOptionExitsTwo) {
   EXPECT_EQ(drumsim("run").code, 2);
   EXPECT_EQ(drumsim("run x.toml --threads 0").code, 2);
   EXPECT_EQ(drumsim("frobnicate").code, 2);
+  EXPECT_NE(drumsim("frobnicate").output.find("unknown command 'frobnicate' (commands: run,"),
+            std::string::npos);
   // An empty --out silently meant the default directory; --dt nan got past the option check.
   EXPECT_NE(drumsim("run x.toml --out ''").output.find("--out: must not be empty"),
             std::string::npos);
