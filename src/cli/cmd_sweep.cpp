@@ -136,6 +136,29 @@ int plots(const std::string& dir, bool quiet, bool required) {
 
 }  // namespace
 
+// What plot_study.py reads, checked first so that a damaged sweep directory is an input error
+// naming the file, not a Python traceback: study.json an object whose "series" are objects with
+// a "name", results.csv starting with its header.
+static void check_sweep_files(const std::string& dir) {
+  const std::string json_path = dir + "/study.json";
+  std::ifstream in(json_path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object())
+    throw InputError(json_path + ": not a JSON object (not written by drumsim sweep?)");
+  const auto series = j.find("series");
+  if (series == j.end() || !series->is_array())
+    throw InputError(json_path + ": no \"series\" array");
+  for (const auto& s : *series)
+    if (!s.is_object() || !s.contains("name") || !s["name"].is_string())
+      throw InputError(json_path + ": a series without a \"name\"");
+  const std::string csv_path = dir + "/results.csv";
+  std::ifstream csv(csv_path);
+  std::string header;
+  std::getline(csv, header);
+  if (header.rfind("case,series,backend,seed,status,dir,error", 0) != 0)
+    throw InputError(csv_path + ": line 1: not the results header (case,series,backend,...)");
+}
+
 Command add_sweep_command(CLI::App& app) {
   struct Args {
     std::string study, out, plots_only;
@@ -166,6 +189,7 @@ Command add_sweep_command(CLI::App& app) {
               for (const char* f : {"/study.json", "/results.csv"})
                 if (!std::filesystem::exists(a->plots_only + f))
                   throw InputError(a->plots_only + f + ": not found (not a sweep directory?)");
+              check_sweep_files(a->plots_only);
               return plots(a->plots_only, a->quiet, true);
             }
             if (a->study.empty()) throw InputError("sweep: give a STUDY file or --plots-only DIR");

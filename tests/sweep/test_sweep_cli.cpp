@@ -222,6 +222,33 @@ TEST(Sweep, WithoutMatplotlibSaysSoAndStillWritesResults) {
   EXPECT_EQ(only.code, 1) << only.output;
 }
 
+// --plots-only on a damaged sweep directory: an input error naming the file, not a traceback
+// from plot_study.py (exit 1).
+TEST(Sweep, PlotsOnlyOnDamagedFilesNamesTheFile) {
+  const fs::path d = fs::temp_directory_path() / "drumsim_sweep_damaged";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  std::ofstream(d / "results.csv") << "case,series,backend,seed,status,dir,error\n";
+  const std::array<std::array<const char*, 2>, 3> cases = {{
+      {"garbage", "study.json: not a JSON object"},
+      {"{\"series\": 5}", "study.json: no \"series\" array"},
+      {"{\"series\": [{\"title\": \"x\"}]}", "study.json: a series without a \"name\""},
+  }};
+  for (const auto& [json, expected] : cases) {
+    std::ofstream(d / "study.json") << json;
+    const Result r = drumsim("sweep --plots-only " + d.string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("Traceback"), std::string::npos) << r.output;
+  }
+  std::ofstream(d / "study.json") << "{\"series\": []}";
+  std::ofstream(d / "results.csv") << "\x89PNG\r\n";
+  const Result r = drumsim("sweep --plots-only " + d.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("results.csv: line 1: not the results header"), std::string::npos)
+      << r.output;
+}
+
 TEST(Sweep, BadStudyExitsTwoAndWritesNothing) {
   const fs::path d = tiny_study("bad", 0.1);
   std::ofstream(d / "bad.toml") << "[study]\nscene = \"" << DRUMSIM_SOURCE_DIR
