@@ -239,8 +239,9 @@ Command add_render_command(CLI::App& app) {
                   "uniform | id | alpha | coating | speed (default: scene [render])");
   sub->add_option("--size", a->size, "Image size WxH in pixels (default: scene [render])");
   sub->add_option("--out", a->out,
-                  "Output PNG (default RUN_DIR/render_<camera>_<color>_t<T>.png)->check(kNonEmpty); with --all, a "
-                  "directory (default RUN_DIR/render_<camera>)");
+                  "Output PNG (default RUN_DIR/render_<camera>_<color>_t<T>.png); with --all, a "
+                  "directory (default RUN_DIR/render_<camera>)")
+      ->check(kNonEmpty);
   sub->add_option("--scene", a->scene, "Scene file (default: the run's scene.resolved.toml)");
   sub->add_option("--set", a->sets,
                   "Override a key of that scene: key.path=value (repeatable), e.g. render.width "

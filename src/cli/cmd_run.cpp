@@ -81,6 +81,7 @@ Command add_run_command(CLI::App& app) {
 #ifdef DRUMSIM_HAVE_RENDER
             if (a->video) check_video_request(scene);
 #endif
+            check_job_options(o);
             std::signal(SIGINT, on_signal);
             std::signal(SIGTERM, on_signal);
             if (a->resume.empty()) p = prepare_with_progress(scene, true, a->quiet, &g_stop);

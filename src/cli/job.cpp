@@ -153,44 +153,51 @@ std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prep
   return payload;
 }
 
-static nlohmann::json run_job_in(const Scene& scene, const Prepared& prepared,
-                                 const JobOptions& o, const std::vector<std::uint8_t>* resume);
+namespace {
+
+// Removes the output directory a run created if the run's setup fails (exit 2 writes nothing);
+// disarmed once the setup is done. A directory that existed is never touched.
+class UndoNewDirectory {
+ public:
+  UndoNewDirectory(std::string dir, bool created) : dir_(std::move(dir)), armed_(created) {}
+  ~UndoNewDirectory() {
+    std::error_code ec;
+    if (armed_) std::filesystem::remove_all(dir_, ec);
+  }
+  UndoNewDirectory(const UndoNewDirectory&) = delete;
+  UndoNewDirectory& operator=(const UndoNewDirectory&) = delete;
+  void disarm() { armed_ = false; }
+
+ private:
+  std::string dir_;
+  bool armed_;
+};
+
+}  // namespace
+
+void check_job_options(const JobOptions& o) {
+  if (o.backend != "liggghts" && (o.export_only || o.procs != 1 || o.keep_dumps))
+    throw InputError("--procs, --export-only and --keep-dumps are for --backend liggghts");
+}
 
 nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOptions& o,
                        const std::vector<std::uint8_t>* resume) {
-  namespace fs = std::filesystem;
-  const bool fresh_dir = !fs::exists(o.out_dir);
+  check_job_options(o);
+  std::error_code ec;
+  const bool created = !std::filesystem::exists(o.out_dir, ec) && !ec;
   ensure_output_dir(o.out_dir);
-  const std::string dir = o.out_dir;
-  try {
-    return run_job_in(scene, prepared, o, resume);
-  } catch (const InputError&) {
-    // Bad input found while setting up (a backend's settings, LIGGGHTS missing): exit 2 writes
-    // nothing, so take back what this run wrote before it knew.
-    std::error_code ec;
-    if (fresh_dir) {
-      fs::remove_all(dir, ec);
-    } else if (!resume) {
-      for (const char* f : {"scene.resolved.toml", "initial.csv"}) fs::remove(dir + "/" + f, ec);
-    }
-    throw;
-  }
-}
-
-// run_job after its output directory exists.
-static nlohmann::json run_job_in(const Scene& scene, const Prepared& prepared,
-                                 const JobOptions& o, const std::vector<std::uint8_t>* resume) {
+  UndoNewDirectory undo(o.out_dir, created);
   const std::string dir = o.out_dir;
   Model model = prepared.model;
   State state = prepared.state;
-  if (o.backend != "liggghts" && (o.export_only || o.procs != 1 || o.keep_dumps))
-    throw InputError("--procs, --export-only and --keep-dumps are for --backend liggghts");
-
-  // The scene and the packing first: a resume needs them, and they document a failed run.
-  if (!resume) {
+  // The scene and the packing, once the setup below has accepted them: a resume needs them, and
+  // they document a run that fails while rotating.
+  auto write_scene_and_packing = [&] {
+    undo.disarm();
+    if (resume) return;
     write_file_atomic(dir + "/scene.resolved.toml", scene_to_toml(scene));
     write_initial_csv(dir + "/initial.csv", prepared.state, prepared.model);
-  }
+  };
 
   // Observers before the backend: LIGGGHTS dumps exactly where they will sample.
   ObserverSet observers = make_observers(scene, model, dir, o, resume != nullptr);
@@ -204,6 +211,7 @@ static nlohmann::json run_job_in(const Scene& scene, const Prepared& prepared,
 
   // Export only: the deck is written; record where and stop before rotating.
   if (o.export_only) {
+    write_scene_and_packing();
     nlohmann::json summary;
     summary["scene"] = scene.name;
     summary["backend"] = std::string(backend->name());
@@ -253,6 +261,7 @@ static nlohmann::json run_job_in(const Scene& scene, const Prepared& prepared,
     }
     if (!r.at_end()) throw InputError(dir + "/checkpoint.bin: trailing data");
   }
+  write_scene_and_packing();
 
   RunOptions ropt;
   ropt.progress = o.progress && !o.quiet;

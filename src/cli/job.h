@@ -39,6 +39,10 @@ std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prep
                                       std::string& backend);
 
 // Prepares with a settling progress line on stderr when it is a terminal.
+// Throws InputError for options the chosen backend does not take (before settling, so that a
+// typo costs nothing).
+void check_job_options(const JobOptions& o);
+
 Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,
                                const std::atomic<bool>* stop = nullptr);
 

@@ -119,6 +119,7 @@ struct BulletDef {
 struct Scene {
   std::string name;         // file stem, e.g. "yamane1995"
   std::string source_path;  // where it was read from ("" when built in code)
+  std::vector<std::string> set_keys;  // keys given by --set (errors blame the command line)
   SimulationDef simulation;
   WorldDef world;
   DrumDef drum;

@@ -44,15 +44,20 @@ double reference_impact_speed(const Scene& scene, double max_initial_speed) {
   return std::max(v, 2.0 * max_initial_speed);
 }
 
-// "FILE: " for a scene read from a file, else "".
-static std::string where(const Scene& scene) {
+// Where `key` (or, with a dt given, simulation.dt) was given: "command line (--set KEY): " for
+// an override, else "FILE: " for a scene read from a file, else "".
+static std::string where(const Scene& scene, const std::string& key) {
+  for (const std::string& k : {key, std::string("simulation.dt")})
+    if (std::find(scene.set_keys.begin(), scene.set_keys.end(), k) != scene.set_keys.end() &&
+        (k == key || scene.simulation.dt > 0))
+      return "command line (--set " + k + "): ";
   return scene.source_path.empty() ? std::string() : scene.source_path + ": ";
 }
 
 void check_step_count(const Scene& scene, const char* key, double value, double seconds,
                       const TimeStepInfo& ts) {
   const double steps = seconds / ts.dt;
-  if (steps <= kMaxSteps) return;  // (NaN cannot reach here: the scene's values are finite)
+  if (steps <= kMaxSteps) return;  // NaN (0 / 0 from an underflowed dt) is refused too
   char span[64] = "";
   if (seconds != value) std::snprintf(span, sizeof span, " (up to %g s)", seconds);
   char from[96] = "";
@@ -68,7 +73,7 @@ void check_step_count(const Scene& scene, const char* key, double value, double 
                                "material.*.youngs_modulus, and the impact speed (world.gravity, "
                                "drum.rpm)"
                              : "simulation.dt");
-  throw InputError(where(scene) + buf);
+  throw InputError(where(scene, key) + buf);
 }
 
 TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& radius,
@@ -103,7 +108,7 @@ TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& ra
                     "%.3g s or dt = \"auto\" (%.3g s).",
                     info.dt, info.v_ref, info.contact_time, info.contact_time / info.dt,
                     kMinStepsPerContact, info.contact_time / kMinStepsPerContact, dt_auto);
-      throw InputError(where(scene) + buf);
+      throw InputError(where(scene, "simulation.dt") + buf);
     }
   }
   check_step_count(scene, "simulation.duration", scene.simulation.duration, scene.simulation.duration,

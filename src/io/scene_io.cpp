@@ -479,7 +479,8 @@ void validate(Scene& s, const TomlReader& r) {
                   s.analysis.start, s.simulation.duration);
     fail("analysis.start", buf);
   }
-  if (s.output.sample_interval > s.simulation.duration - s.analysis.start) {
+  // (with a relative tolerance: 0.3 - 0.1 is 0.19999999999999998, and 0.2 s is fine there)
+  if (s.output.sample_interval > (s.simulation.duration - s.analysis.start) * (1 + 1e-9)) {
     std::snprintf(buf, sizeof buf,
                   "%g s is longer than the analysed time (simulation.duration - analysis.start "
                   "= %g s)",
@@ -497,6 +498,7 @@ Scene parse_tree(toml::table& root, const std::string& origin,
   visit_scene(reader, scene);
   reader.check_unknown(root, "");
   validate(scene, reader);
+  scene.set_keys.assign(overridden.begin(), overridden.end());
   return scene;
 }
 

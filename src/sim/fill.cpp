@@ -72,10 +72,15 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
         if (clear) sites.push_back({x, y, z, 0});
       }
   if (static_cast<int>(sites.size()) < count)
-    throw InputError("tablets: " + std::to_string(count) + " tablets do not fit into the drum (" +
-                     std::to_string(sites.size()) +
-                     " places at the fill spacing, inside the drum and its planes); lower tablets.count or "
-                     "tablets.fill");
+    throw InputError(
+        "tablets: " + std::to_string(count) + " tablets do not fit " +
+        (scene.drum.enabled
+             ? "into the drum (" + std::to_string(sites.size()) +
+                   " places at the fill spacing, inside the drum and its planes); lower "
+                   "tablets.count or tablets.fill"
+             : "on the tablets' side of the planes (" + std::to_string(sites.size()) +
+                   " places in the fill cube above the origin that the count sizes); move the "
+                   "planes or give tablets.initial"));
 
   // Lowest sites first (along gravity), ties in random order.
   const Vec3 g = norm(scene.world.gravity) > 0 ? normalized(scene.world.gravity) : Vec3{0, -1, 0};

@@ -174,16 +174,18 @@ std::uint64_t fingerprint(const Scene& scene) {
 }
 
 // A fill given as a fraction becomes its tablet count, so that "fill 0.30" and "911 tablets"
-// are the same scene.
-void make_count_explicit(Scene& s, const std::string& where) {
+// are the same scene. Errors name keys; the caller says where.
+void make_count_explicit(Scene& s) {
   // An initial CSV is read when the run starts: a missing one is a study error now, not a
   // failed run later.
-  if (!s.tablets.initial.empty() && !std::ifstream(s.tablets.initial))
+  std::error_code ec;
+  if (!s.tablets.initial.empty() && (!std::filesystem::is_regular_file(s.tablets.initial, ec) ||
+                                     !std::ifstream(s.tablets.initial)))
     throw InputError("tablets.initial = \"" + s.tablets.initial +
-                     "\": cannot open (missing or unreadable)");
+                     "\": cannot open (missing, unreadable or not a file)");
   if (!s.tablets.initial.empty() || s.tablets.count > 0) return;
   const int n = tablets_for_fill(s);
-  if (n < 1) throw InputError(where + ": the fill gives no tablets; raise tablets.fill");
+  if (n < 1) throw InputError("the fill gives no tablets; raise tablets.fill");
   s.tablets.count = n;
   s.tablets.fill = TabletsDef{}.fill;
 }
@@ -450,7 +452,7 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
         Scene scene;
         try {
           scene = load_scene(st.base_scene, overrides);
-          make_count_explicit(scene, s.where);
+          make_count_explicit(scene);
           resolve_time_step(scene, {}, 0.0);
         } catch (const InputError& e) {
           throw InputError(s.where + ": " + desc + ": " + bare_message(e.what()));
@@ -523,7 +525,7 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
     for (const StudySetting& x : st.set) overrides.push_back(x.key + "=" + x.value);
     Scene b = load_scene(st.base_scene, overrides);
     try {
-      make_count_explicit(b, st.base_scene);
+      make_count_explicit(b);
     } catch (const InputError& e) {
       throw InputError(st.base_scene + ": " + e.what());
     }

@@ -125,7 +125,17 @@ TEST(Interrupt, WhileSettlingExitsAt130AndWritesNothing) {
   const pid_t pid = spawn({"run", std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
                            "--out", d.string(), "--set", "tablets.count=150", "--set",
                            "simulation.settle=600", "--quiet"});
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // past the handler's install
+  // Signal once the run catches SIGINT (bit 1 of SigCgt in /proc/PID/status), not before: the
+  // default action would end it by the signal.
+  const auto installed = [pid] {
+    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("SigCgt:", 0) == 0) return (std::stoull(line.substr(7), nullptr, 16) & 2) != 0;
+    return false;
+  };
+  for (int k = 0; k < 2000 && !installed(); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // into the settling
   kill(pid, SIGINT);
   // It must exit by itself (exit code 130, not killed by the signal) within 20 s.
   int status = 0;

@@ -124,23 +124,28 @@ TEST(Cli, TooLargeTimeStepIsRefused) {
 TEST(Cli, RunsOfAbsurdlyManyStepsAreRefusedNamingTheKey) {
   const fs::path d = scratch("steps");
   const std::string scene = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml";
-  const std::array<std::array<const char*, 2>, 6> cases = {{
-      {"simulation.duration=1e300", "simulation.duration = 1e+300 s is"},
-      {"simulation.dt=1e-300", "simulation.duration = 10 s is 1e+301 steps of dt = 1e-300 s"},
-      {"material.tablet.youngs_modulus=1e300", "youngs_modulus"},
-      {"world.gravity=[0.0,-1e300,0.0]", "world.gravity"},
-      {"simulation.settle=1e300", "simulation.settle = 1e+300 s (up to 1e+301 s)"},
-      {"backend.bullet.dt=1e-12", "backend.bullet.dt = 1e-12 s is too short"},
+  // The override, and what the message blames: the command line for a key given there (or a
+  // dt given there), else the scene file, whose duration an automatic dt turned into too many
+  // steps (the message then names what sets that dt).
+  const std::array<std::array<const char*, 3>, 6> cases = {{
+      {"simulation.duration=1e300", "simulation.duration = 1e+300 s is",
+       "command line (--set simulation.duration): "},
+      {"simulation.dt=1e-300", "simulation.duration = 10 s is 1e+301 steps of dt = 1e-300 s",
+       "command line (--set simulation.dt): "},
+      {"material.tablet.youngs_modulus=1e300", "youngs_modulus", "yamane1995.toml: "},
+      {"world.gravity=[0.0,-1e300,0.0]", "world.gravity", "yamane1995.toml: "},
+      {"simulation.settle=1e300", "simulation.settle = 1e+300 s (up to 1e+301 s)",
+       "command line (--set simulation.settle): "},
+      {"backend.bullet.dt=1e-12", "backend.bullet.dt = 1e-12 s is too short", ""},
   }};
-  for (const auto& [set, expected] : cases) {
+  for (const auto& [set, expected, blamed] : cases) {
     const Result r = drumsim("run " + scene + " --set " + set + " --set tablets.fill=0.05" +
                              (std::string(set).rfind("backend.bullet", 0) == 0 ? " --backend bullet"
                                                                                : "") +
                              " --out " + (d / "out").string());
     EXPECT_EQ(r.code, 2) << set << ": " << r.output;
     EXPECT_NE(r.output.find(expected), std::string::npos) << set << ": " << r.output;
-    if (std::string(set).rfind("backend.bullet", 0) != 0)  // (Bullet's is found by its backend)
-      EXPECT_NE(r.output.find("yamane1995.toml: "), std::string::npos) << set << ": " << r.output;
+    EXPECT_NE(r.output.find(blamed), std::string::npos) << set << ": " << r.output;
     // Nothing written, not even the scene and packing written before the backend started.
     EXPECT_FALSE(fs::exists(d / "out")) << set;
     fs::remove_all(d / "out");
@@ -159,18 +164,30 @@ TEST(Cli, CompareSeedsPastTheLargestSeedAreRefused) {
   EXPECT_FALSE(fs::exists(d / "out"));
 }
 
-// A backend refusing its settings (exit 2) leaves an existing output directory as it was: only
-// the files this run wrote are taken back.
+// Settings refused once the run is set up (a backend's, exit 2) leave an existing output
+// directory exactly as it was, an earlier run's scene, packing and checkpoint included (they
+// are written only after the setup accepted the run); a directory the run made goes again.
 TEST(Cli, RefusedSettingsLeaveAnExistingOutputDirectoryAsItWas) {
   const fs::path d = scratch("refused_existing");
-  write(d / "mine.txt", "keep me\n");
-  const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
-                           "/scenes/yamane1995.toml --set tablets.fill=0.05 --backend bullet "
-                           "--set backend.bullet.dt=1.0 --out " + d.string());
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_TRUE(fs::exists(d / "mine.txt"));
-  EXPECT_FALSE(fs::exists(d / "initial.csv"));
-  EXPECT_FALSE(fs::exists(d / "scene.resolved.toml"));
+  const std::string scene = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml";
+  for (const char* f : {"mine.txt", "scene.resolved.toml", "initial.csv", "checkpoint.bin"})
+    write(d / f, std::string("an earlier run's ") + f + "\n");
+  for (const std::string& bad : {std::string(" --backend bullet --set backend.bullet.dt=1.0"),
+                                 std::string(" --procs 2")}) {
+    const Result r = drumsim("run " + scene + " --set tablets.fill=0.05" + bad + " --out " +
+                             d.string());
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.output;
+    for (const char* f : {"mine.txt", "scene.resolved.toml", "initial.csv", "checkpoint.bin"}) {
+      std::ifstream in(d / f);
+      std::string line;
+      std::getline(in, line);
+      EXPECT_EQ(line, std::string("an earlier run's ") + f) << bad;
+    }
+  }
+  const Result fresh = drumsim("run " + scene + " --set tablets.fill=0.05 --backend bullet --set " +
+                               "backend.bullet.dt=1.0 --out " + (d / "new").string());
+  EXPECT_EQ(fresh.code, 2) << fresh.output;
+  EXPECT_FALSE(fs::exists(d / "new"));
 }
 
 // Trace ids with no tablet (a sweep may vary the count, so not an error): reported in

@@ -81,6 +81,8 @@ TEST(RenderCli, BadInputsExitTwo) {
   const fs::path d = fake_run("bad");
   EXPECT_EQ(drumsim("render " + d.string() + " --camera sideways").code, 2);
   EXPECT_EQ(drumsim("render " + d.string() + " --size 12").code, 2);
+  EXPECT_NE(drumsim("render " + d.string() + " --out ''").output.find("--out: must not be empty"),
+            std::string::npos);
   // NaN and infinity used to render some frame (t = 0.5 s, t = 0) and exit 0.
   for (const char* t : {"nan", "inf", "-1"}) {
     const Result bad = drumsim("render " + d.string() + " --time " + t);

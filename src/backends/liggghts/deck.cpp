@@ -308,7 +308,7 @@ std::vector<DeckFile> build_deck(const Model& m, const State& s, const DeckSpec&
           "  exec mpirun -np \"$np\" \"${LIGGGHTS:-liggghts}\" -in %s -log %s\n"
           "else\n"
           "  # Open MPI: no orted daemon for a single process (drumsim does the same).\n"
-          "  OMPI_MCA_ess_singleton_isolated=1 exec \"${LIGGGHTS:-liggghts}\" -in %s -log %s\n"
+          "  exec env OMPI_MCA_ess_singleton_isolated=1 \"${LIGGGHTS:-liggghts}\" -in %s -log %s\n"
           "fi\n",
           kRunScript, spec.procs, spec.procs, kDumpDir, kDeckFile, kLogFile, kDeckFile, kLogFile);
 
