@@ -7,11 +7,11 @@
 #include <cstdio>
 #include <numbers>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "backends/backend.h"
 #include "core/error.h"
+#include "core/overlap_scan.h"
 #include "io/tablet_csv.h"
 #include "sim/fill.h"
 
@@ -41,11 +41,12 @@ double bed_fill_fraction(const Model& model, const State& s) {
   return area / (std::numbers::pi * rd * rd);
 }
 
-// A tablets.initial file the run cannot start from: a tablet that does not fit in the drum, lies
-// beyond a wall or plane, or overlaps another by more than the instability guard allows
-// (contact.max_overlap; the first step would fail as "unstable"). Names the file's lines.
 namespace {
 
+// A tablets.initial file the run cannot start from: a tablet that does not fit in the drum, or
+// one that reaches through a wall or plane, or into another, by more than the instability guard
+// allows (contact.max_overlap, measured as the guard does: the first step would fail as
+// "unstable"). Names the file's lines.
 void check_initial_tablets(const std::string& file, const TabletSet& t, const Model& m) {
   auto at = [&](int i) {
     return file + (static_cast<std::size_t>(i) < t.source_line.size()
@@ -54,78 +55,31 @@ void check_initial_tablets(const std::string& file, const TabletSet& t, const Mo
            ": tablet " + std::to_string(t.id[i]) + " ";
   };
   char buf[320];
-  const int n = t.size();
-  double r_max = 0;
-  for (int i = 0; i < n; ++i) {
-    const double r = t.radius[i], x = t.pos[3 * i], y = t.pos[3 * i + 1], z = t.pos[3 * i + 2];
-    r_max = std::max(r_max, r);
-    const double allowed = m.max_overlap * r;
-    if (m.drum_enabled) {
-      if (r >= m.drum_radius) {
-        std::snprintf(buf, sizeof buf, "(r = %g m) does not fit in the drum (radius %g m)", r,
-                      m.drum_radius);
-        throw InputError(at(i) + buf);
-      }
-      const double beyond = std::hypot(x, y) + r - m.drum_radius;
-      if (beyond > allowed) {
-        std::snprintf(buf, sizeof buf,
-                      "reaches %.3g m beyond the drum wall (radius %g m); contact.max_overlap "
-                      "allows %.3g m",
-                      beyond, m.drum_radius, allowed);
-        throw InputError(at(i) + buf);
-      }
-      if (m.end_walls != EndWalls::kNone && std::abs(z) + r - m.drum_half_length > allowed) {
-        std::snprintf(buf, sizeof buf, "at z = %g m reaches beyond an end wall (z = +-%g m)", z,
-                      m.drum_half_length);
-        throw InputError(at(i) + buf);
-      }
+  for (int i = 0; i < t.size(); ++i)
+    if (m.drum_enabled && t.radius[i] >= m.drum_radius) {
+      std::snprintf(buf, sizeof buf, "(r = %g m) does not fit in the drum (radius %g m)",
+                    t.radius[i], m.drum_radius);
+      throw InputError(at(i) + buf);
     }
-    for (std::size_t k = 0; k < m.planes.size(); ++k) {
-      const PlaneDef& pl = m.planes[k];
-      const double d = (x - pl.point.x) * pl.normal.x + (y - pl.point.y) * pl.normal.y +
-                       (z - pl.point.z) * pl.normal.z;
-      if (r - d > allowed) {
-        std::snprintf(buf, sizeof buf, "reaches %.3g m through planes[%zu]", r - d, k);
-        throw InputError(at(i) + buf);
-      }
-    }
+  const OverlapScan worst = OverlapScanner().scan(m, t.pos.data());
+  if (worst.ratio <= m.max_overlap) return;
+  const long pct = std::lround(100 * worst.ratio), limit = std::lround(100 * m.max_overlap);
+  if (worst.j < 0) {
+    const double* x = &t.pos[3 * worst.i];
+    std::snprintf(buf, sizeof buf,
+                  "at (%g, %g, %g) m reaches %.3g m (%ld %% of its radius) through a wall or "
+                  "plane (contact.max_overlap allows %ld %%)",
+                  x[0], x[1], x[2], worst.ratio * t.radius[worst.i], pct, limit);
+    throw InputError(at(worst.i) + buf);
   }
-  // Pairs, through a hash grid of cells >= the largest contact distance.
-  const double cell = 2 * r_max;
-  auto key = [cell](double x, double y, double z, int dx, int dy, int dz) {
-    auto c = [cell](double v, int d) {  // 21 bits; far cells clamped (only more candidates)
-      return static_cast<std::int64_t>(std::clamp(std::floor(v / cell), -1e6, 1e6)) + d +
-             (1 << 20);
-    };
-    return (c(x, dx) << 42) ^ (c(y, dy) << 21) ^ c(z, dz);
-  };
-  std::unordered_map<std::int64_t, std::vector<int>> grid;
-  for (int i = 0; i < n; ++i)
-    grid[key(t.pos[3 * i], t.pos[3 * i + 1], t.pos[3 * i + 2], 0, 0, 0)].push_back(i);
-  for (int i = 0; i < n; ++i) {
-    const double* xi = &t.pos[3 * i];
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = grid.find(key(xi[0], xi[1], xi[2], dx, dy, dz));
-          if (it == grid.end()) continue;
-          for (int j : it->second) {
-            if (j <= i) continue;
-            const double* xj = &t.pos[3 * j];
-            const double dist = std::hypot(xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]);
-            const double overlap = t.radius[i] + t.radius[j] - dist;
-            const double r_min = std::min(t.radius[i], t.radius[j]);
-            if (overlap > m.max_overlap * r_min)
-              throw InputError(at(i) + "and tablet " + std::to_string(t.id[j]) +
-                               (static_cast<std::size_t>(j) < t.source_line.size()
-                                    ? " (line " + std::to_string(t.source_line[j]) + ")"
-                                    : std::string()) +
-                               " overlap by " + std::to_string(std::lround(100 * overlap / r_min)) +
-                               " % of the smaller radius (contact.max_overlap allows " +
-                               std::to_string(std::lround(100 * m.max_overlap)) + " %)");
-          }
-        }
-  }
+  const int i = std::min(worst.i, worst.j), j = std::max(worst.i, worst.j);
+  throw InputError(at(i) + "and tablet " + std::to_string(t.id[j]) +
+                   (static_cast<std::size_t>(j) < t.source_line.size()
+                        ? " (line " + std::to_string(t.source_line[j]) + ")"
+                        : std::string()) +
+                   " overlap by " + std::to_string(pct) +
+                   " % of the smaller radius (contact.max_overlap allows " +
+                   std::to_string(limit) + " %)");
 }
 
 }  // namespace
@@ -160,7 +114,8 @@ Prepared prepare(const Scene& scene, const SettleProgress& progress) {
   Prepared p;
   p.timestep = resolve_time_step(scene, tablets.radius, v_max);
   p.model = compile_model(scene, tablets.radius, p.timestep.dt);
-  if (!scene.tablets.initial.empty()) check_initial_tablets(scene.tablets.initial, tablets, p.model);
+  if (!scene.tablets.initial.empty())
+    check_initial_tablets(scene.tablets.initial, tablets, p.model);
   p.state = make_state(tablets);
 
   // Settle the random fill with the drum at rest, until the fastest tablet is below kRestSpeed.

@@ -69,9 +69,11 @@ TEST(Cli, BadInitialCsvExitsTwoAndWritesNothing) {
 TEST(Cli, InitialTabletsThatCannotStartAreRefusedNamingTheLine) {
   const fs::path d = scratch("csv_geometry");
   const std::string head = "id,x,y,z,vx,vy,vz,wx,wy,wz,r\n0,0,-0.02,0,0,0,0,0,0,0,0.002\n";
-  const std::array<std::array<const char*, 2>, 3> cases = {{
+  const std::array<std::array<const char*, 2>, 4> cases = {{
       {"1,0,-0.02,0.0001,0,0,0,0,0,0,0.002\n", "t.csv:2: tablet 0 and tablet 1 (line 3) overlap"},
-      {"1,1.0,0,0,0,0,0,0,0,0,0.002\n", "t.csv:3: tablet 1 reaches 0.972 m beyond the drum wall"},
+      {"1,0,-0.02,0.031,0,0,0,0,0,0,0.002\n",
+       "t.csv:3: tablet 1 at (0, -0.02, 0.031) m reaches 0.003 m"},
+      {"1,1.0,0,0,0,0,0,0,0,0,0.002\n", "t.csv:3: tablet 1 at (1, 0, 0) m reaches 0.972 m"},
       {"1,0,0,0,0,0,0,0,0,0,1.0\n", "t.csv:3: tablet 1 (r = 1 m) does not fit in the drum"},
   }};
   for (const auto& [row, expected] : cases) {

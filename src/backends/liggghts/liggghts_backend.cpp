@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "backends/liggghts/deck.h"
-#include "backends/liggghts/overlap_scan.h"
+#include "core/overlap_scan.h"
 #include "backends/liggghts/process.h"
 #include "core/error.h"
 #include "io/lammps_dump.h"

@@ -1,11 +1,12 @@
-// The largest overlap in one replayed frame (tablet pairs through a uniform cell grid, and the
-// drum walls), relative to the smaller radius, as the DEM kernel's guard measures it.
+// The largest overlap among a set of tablets (pairs through a uniform cell grid, and the drum's
+// walls and planes), relative to the smaller radius, as the DEM kernel's guard measures it: for
+// each replayed LIGGGHTS frame, and for an initial CSV before a run starts from it.
 #pragma once
 #include <vector>
 
 #include "core/model.h"
 
-namespace drumsim::liggghts {
+namespace drumsim {
 
 struct OverlapScan {
   double ratio = 0;  // largest overlap / min(R_i, R_j) (wall: / R_i)
@@ -21,4 +22,4 @@ class OverlapScanner {
   std::vector<int> cell_start_, cell_of_, order_, fill_;  // counting-sort cell grid, reused
 };
 
-}  // namespace drumsim::liggghts
+}  // namespace drumsim

@@ -1,9 +1,9 @@
-#include "backends/liggghts/overlap_scan.h"
+#include "core/overlap_scan.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace drumsim::liggghts {
+namespace drumsim {
 
 OverlapScan OverlapScanner::scan(const Model& m, const double* pos) {
   OverlapScan best;
@@ -16,9 +16,11 @@ OverlapScan OverlapScanner::scan(const Model& m, const double* pos) {
   for (int i = 0; i < n; ++i) {
     const double* x = &pos[3 * i];
     const double r = m.radius[i];
-    note((std::hypot(x[0], x[1]) + r - m.drum_radius) / r, i, -1);
-    if (m.end_walls != EndWalls::kNone)
-      note((std::abs(x[2]) + r - m.drum_half_length) / r, i, -1);
+    if (m.drum_enabled) {
+      note((std::hypot(x[0], x[1]) + r - m.drum_radius) / r, i, -1);
+      if (m.end_walls != EndWalls::kNone)
+        note((std::abs(x[2]) + r - m.drum_half_length) / r, i, -1);
+    }
     for (const PlaneDef& p : m.planes) {
       const double d = (x[0] - p.point.x) * p.normal.x + (x[1] - p.point.y) * p.normal.y +
                        (x[2] - p.point.z) * p.normal.z;
@@ -83,4 +85,4 @@ OverlapScan OverlapScanner::scan(const Model& m, const double* pos) {
   return best;
 }
 
-}  // namespace drumsim::liggghts
+}  // namespace drumsim
