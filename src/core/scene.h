@@ -2,8 +2,11 @@
 // Every field has its default here; the schema (names, ranges, docs) lives in io/scene_schema.cpp,
 // which is the single place that maps TOML keys onto these fields.
 #pragma once
+#include <algorithm>
 #include <cstdint>
+#include <initializer_list>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/vec3.h"
@@ -134,5 +137,14 @@ struct Scene {
   RenderDef render;
   BulletDef bullet;
 };
+
+// The prefix of an error about `keys`: "command line (--set KEY): " for the first of them given
+// by --set, else "FILE: " for a scene read from a file, else "" (a scene built in code).
+inline std::string where_given(const Scene& scene, std::initializer_list<std::string_view> keys) {
+  for (std::string_view k : keys)
+    if (std::find(scene.set_keys.begin(), scene.set_keys.end(), k) != scene.set_keys.end())
+      return "command line (--set " + std::string(k) + "): ";
+  return scene.source_path.empty() ? std::string() : scene.source_path + ": ";
+}
 
 }  // namespace drumsim

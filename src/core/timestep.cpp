@@ -44,14 +44,10 @@ double reference_impact_speed(const Scene& scene, double max_initial_speed) {
   return std::max(v, 2.0 * max_initial_speed);
 }
 
-// Where `key` (or, with a dt given, simulation.dt) was given: "command line (--set KEY): " for
-// an override, else "FILE: " for a scene read from a file, else "".
-static std::string where(const Scene& scene, const std::string& key) {
-  for (const std::string& k : {key, std::string("simulation.dt")})
-    if (std::find(scene.set_keys.begin(), scene.set_keys.end(), k) != scene.set_keys.end() &&
-        (k == key || scene.simulation.dt > 0))
-      return "command line (--set " + k + "): ";
-  return scene.source_path.empty() ? std::string() : scene.source_path + ": ";
+// Where `key` was given, or a given dt (a step count is as much the dt's as the duration's).
+static std::string where(const Scene& scene, std::string_view key) {
+  return scene.simulation.dt > 0 ? where_given(scene, {key, "simulation.dt"})
+                                 : where_given(scene, {key});
 }
 
 void check_step_count(const Scene& scene, const char* key, double value, double seconds,

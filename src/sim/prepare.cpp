@@ -100,11 +100,9 @@ Prepared prepare(const Scene& scene, const SettleProgress& progress) {
                        std::to_string(count * 600 / (1 << 20)) + " MiB); lower the count/fill");
     tablets = make_random_fill(scene, static_cast<int>(count), scene.simulation.seed);
   } catch (const InputError& e) {  // these name keys: say where the count was given
-    for (const char* k : {"tablets.count", "tablets.fill"})
-      if (std::find(scene.set_keys.begin(), scene.set_keys.end(), k) != scene.set_keys.end())
-        throw InputError("command line (--set " + std::string(k) + "): " + e.what());
-    if (scene.source_path.empty()) throw;
-    throw InputError(scene.source_path + ": " + e.what());
+    const std::string where = where_given(scene, {"tablets.count", "tablets.fill"});
+    if (where.empty()) throw;
+    throw InputError(where + e.what());
   }
   double v_max = 0;
   for (int i = 0; i < tablets.size(); ++i)
