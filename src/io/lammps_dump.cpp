@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <filesystem>
 #include <fstream>
 #include <numeric>
 #include <string_view>
 #include <vector>
 
 #include "core/error.h"
+#include "io/input_file.h"
 
 namespace drumsim {
 namespace {
@@ -147,11 +147,7 @@ bool looks_like_lammps_dump(const std::string& path) {
 }
 
 void read_lammps_dump(const std::string& path, const std::function<void(const Frame&)>& on_frame) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError(path + ": is a directory, not a LAMMPS dump");
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open LAMMPS dump (missing or unreadable)");
+  std::ifstream in = open_input(path, "LAMMPS dump");
   read_lammps_dump(in, path, on_frame);
 }
 

@@ -3,13 +3,13 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <set>
 #include <string_view>
 #include <vector>
 
 #include "core/error.h"
+#include "io/input_file.h"
 
 namespace drumsim {
 namespace {
@@ -78,15 +78,6 @@ class CsvLineParser {
   std::vector<std::string> names_;
   std::vector<double> values_;
 };
-
-std::ifstream open_input(const std::string& path, const char* what) {
-  std::error_code ec;  // a directory opens as an empty stream: say what it is
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError(path + ": is a directory; expected the " + std::string(what));
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open " + what + " (missing or unreadable)");
-  return in;
-}
 
 }  // namespace
 
