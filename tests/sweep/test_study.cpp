@@ -1,6 +1,7 @@
 // Study files: how the grid expands, and errors that name file:line and key.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -196,35 +197,28 @@ labels = ["one"]
 // series name that is not a plain directory name.
 TEST(Study, EmptyOrRepeatedListsAndPathLikeNamesAreErrors) {
   const std::string series = kTwoByTwo;
-  EXPECT_NE(error_of(write_study("nobackends", "backends = []\n" + series))
-                .find("nobackends.toml:3: key 'study.backends': expected a non-empty array"),
-            std::string::npos)
-      << error_of(write_study("nobackends", "backends = []\n" + series));
-  EXPECT_NE(error_of(write_study("twobackends", "backends = [\"dem\", \"dem\"]\n" + series))
-                .find("backend 'dem' given twice"),
-            std::string::npos);
-  EXPECT_NE(error_of(write_study("twoseeds", "seeds = [1, 1]\n" + series))
-                .find("key 'study.seeds': seed 1 given twice"),
-            std::string::npos);
   std::string evil = series;
   evil.replace(evil.find("\"loading\""), 9, "\"../evil\"");
-  EXPECT_NE(error_of(write_study("pathname", evil))
-                .find("key 'series[0].name': '../evil': use letters, digits"),
-            std::string::npos)
-      << error_of(write_study("pathname", evil));
-  // A missing initial CSV is found when the study is read, not when its run starts.
-  const std::string missing = write_study("missingcsv",
-                                          "[[series]]\nname = \"csv\"\n[[series.vary]]\n"
-                                          "key = \"tablets.initial\"\nvalues = [\"/nonexistent.csv\"]\n");
-  EXPECT_NE(error_of(missing).find("tablets.initial = \"/nonexistent.csv\": cannot open"),
-            std::string::npos)
-      << error_of(missing);
   std::string none = series;
   none.replace(none.find("name = \"loading\""), 16, "name = \"loading\"\nbackends = []");
-  EXPECT_NE(error_of(write_study("seriesnobackends", none))
-                .find("key 'series[0].backends': expected a non-empty array"),
-            std::string::npos)
-      << error_of(write_study("seriesnobackends", none));
+  // study file name, its body after [study] scene = ..., and what the error must say.
+  const std::array<std::array<std::string, 3>, 6> cases = {{
+      {"nobackends", "backends = []\n" + series,
+       "nobackends.toml:3: key 'study.backends': expected a non-empty array"},
+      {"twobackends", "backends = [\"dem\", \"dem\"]\n" + series, "backend 'dem' given twice"},
+      {"twoseeds", "seeds = [1, 1]\n" + series, "key 'study.seeds': seed 1 given twice"},
+      {"pathname", evil, "key 'series[0].name': '../evil': use letters, digits"},
+      // A missing initial CSV is found when the study is read, not when its run starts.
+      {"missingcsv",
+       "[[series]]\nname = \"csv\"\n[[series.vary]]\n"
+       "key = \"tablets.initial\"\nvalues = [\"/nonexistent.csv\"]\n",
+       "tablets.initial = \"/nonexistent.csv\": cannot open"},
+      {"seriesnobackends", none, "key 'series[0].backends': expected a non-empty array"},
+  }};
+  for (const auto& [name, body, expected] : cases) {
+    const std::string e = error_of(write_study(name, body));
+    EXPECT_NE(e.find(expected), std::string::npos) << name << ": " << e;
+  }
 }
 
 }  // namespace
