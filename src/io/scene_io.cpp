@@ -10,6 +10,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "core/drum_shape.h"
 #include "core/error.h"
 #include "io/scene_schema.h"
 
@@ -191,6 +192,10 @@ class TomlReader final : public SchemaVisitor {
   }
 
   bool present(const std::string& full) const { return used_.count(full) > 0; }
+  // The node of dotted key `full` ("spray.center", "planes[0].normal"), for its line; or null.
+  const toml::node* node_at(const std::string& full) const {
+    return stack_.front() ? toml::at_path(*stack_.front(), full).node() : nullptr;
+  }
 
  private:
   const toml::node* find(const char* key) {
@@ -450,7 +455,7 @@ std::string apply_override(toml::table& root, const std::string& assignment) {
 
 void validate(Scene& s, const TomlReader& r) {
   auto fail = [&](const std::string& key, const std::string& msg) {
-    r.fail_at(nullptr, key, msg);
+    r.fail_at(r.node_at(key), key, msg);
   };
   if (r.present("tablets.count") && r.present("tablets.fill"))
     fail("tablets.count", "tablets.count and tablets.fill are exclusive; give one");
@@ -469,6 +474,27 @@ void validate(Scene& s, const TomlReader& r) {
     const double len = norm(s.spray.direction);
     if (!(len > 0)) fail("spray.direction", "must be non-zero");
     s.spray.direction = s.spray.direction / len;
+  }
+  // A beam given as a point and a fixed direction that passes wide of the drum would leave
+  // every tablet unsprayed (a "surface-normal" direction moves with the bed: checked at the
+  // end of a run, where a zone that never caught a tablet gets a warning).
+  if (s.drum.enabled && s.spray.center_mode == SprayCenter::kPoint &&
+      s.spray.direction_mode != SprayDirection::kSurfaceNormal) {
+    const bool vertical = s.spray.direction_mode == SprayDirection::kVertical;
+    if (!vertical || norm(s.world.gravity) > 0) {
+      const Vec3 dir = vertical ? normalized(s.world.gravity) : s.spray.direction;
+      const double miss = line_distance_to_drum(s.spray.center, dir, 0.5 * s.drum.diameter,
+                                                0.5 * s.drum.length);
+      if (miss >= 0.5 * s.spray.diameter) {
+        char why[240];
+        std::snprintf(why, sizeof why,
+                      "the spray beam through this point along spray.direction passes %.3g m "
+                      "from the drum, wider than its radius (spray.diameter / 2 = %.3g m): it "
+                      "would never reach a tablet",
+                      miss, 0.5 * s.spray.diameter);
+        fail("spray.center", why);
+      }
+    }
   }
   if (s.drum.enabled && s.tablets.diameter >= 0.5 * s.drum.diameter)
     fail("tablets.diameter", "tablets must be smaller than half the drum diameter");

@@ -206,6 +206,30 @@ TEST(Cli, TraceIdsWithoutATabletAreWarnedAbout) {
       << r.output;
 }
 
+// Empty statistics say why: a zone placed beyond an end wall (a "surface-normal" beam through
+// z = 0.2 m never enters the drum, which ends at 0.03 m) sprays nobody; 40 tablets make no bed
+// for the surface fit; 300 tablets for 0.1 s are sprayed, with no warning.
+TEST(Cli, ARunThatSpraysNoTabletSaysWhy) {
+  const fs::path d = scratch("never_sprayed");
+  const std::string run = "run " + std::string(DRUMSIM_SOURCE_DIR) +
+                          "/scenes/yamane1995.toml -q --set simulation.settle=0.05 --set "
+                          "simulation.duration=0.1 --out ";
+  const Result beyond = drumsim(run + (d / "beyond").string() +
+                                " --set tablets.count=300 --set 'spray.center=[0, 0, 0.2]'");
+  EXPECT_EQ(beyond.code, 0) << beyond.output;
+  EXPECT_NE(beyond.output.find("warning: no tablet was ever sprayed in the analysed 0.1 s"),
+            std::string::npos)
+      << beyond.output;
+  const Result few = drumsim(run + (d / "few").string() + " --set tablets.count=40");
+  EXPECT_EQ(few.code, 0) << few.output;
+  EXPECT_NE(few.output.find("warning: no spray zone in any of the 51 samples"),
+            std::string::npos)
+      << few.output;
+  const Result bed = drumsim(run + (d / "bed").string() + " --set tablets.count=300");
+  EXPECT_EQ(bed.code, 0) << bed.output;
+  EXPECT_EQ(bed.output.find("warning"), std::string::npos) << bed.output;
+}
+
 TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
   const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
                            "/scenes/yamane1995.toml --set drum.diameter=3.0 --set drum.length=3.0 "

@@ -133,6 +133,28 @@ TEST(Scene, CrossKeyRulesAreChecked) {
             std::string::npos);
 }
 
+// A spray beam given as a point and a direction must come within its radius of the drum
+// (distance from the line x = (0.2, y, 0) to the drum of radius 0.03: 0.17 m); one through the
+// drum, or grazing it within its radius, is fine; a "surface-normal" direction is not checked.
+TEST(Scene, SprayBeamThatMissesTheDrumIsAnError) {
+  const std::string far = error_of("[spray]\ncenter = [0.2, 0.0, 0.0]\ndirection = [0, -1, 0]\n");
+  EXPECT_NE(far.find("bad.toml:2: key 'spray.center'"), std::string::npos) << far;
+  EXPECT_NE(far.find("passes 0.17 m from the drum"), std::string::npos) << far;
+  // Past an end wall along the axis direction: 0.05 - 0.03 = 0.02 m, wider than 0.008.
+  EXPECT_NE(error_of("[spray]\ncenter = [0.0, 0.05, 0.0]\ndirection = [0, 0, 1]\n")
+                .find("passes 0.02 m"),
+            std::string::npos);
+  // "vertical" (along gravity) from beside the drum.
+  EXPECT_NE(error_of("[spray]\ncenter = [0.05, 0.1, 0.0]\ndirection = \"vertical\"\n")
+                .find("spray.center"),
+            std::string::npos);
+  EXPECT_EQ(error_of("[spray]\ncenter = [0.0, 0.1, 0.0]\ndirection = [0, -1, 0]\n"),
+            "(no error)");
+  EXPECT_EQ(error_of("[spray]\ncenter = [0.035, 0.1, 0.0]\ndirection = \"vertical\"\n"),
+            "(no error)");  // 5 mm from the mantle, inside the 8 mm beam radius
+  EXPECT_EQ(error_of("[spray]\ncenter = [0.2, 0.0, 0.0]\n"), "(no error)");  // surface-normal
+}
+
 TEST(Scene, BadOverrideNamesTheCommandLine) {
   const std::string e = error_of("", {"drum.rpm=fast"});
   EXPECT_NE(e.find("command line (--set drum.rpm)"), std::string::npos) << e;
