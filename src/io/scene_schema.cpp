@@ -128,7 +128,8 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
            "alpha above which a tablet counts as sprayed (paper: 0.5).");
   v.vec3_or_choice("center", s.spray.center, as_int(s.spray.center_mode), {"surface"}, 1, "m",
                    "\"surface\" = centre of the fitted free surface at the axial middle, or a "
-                   "point [x, y, z].");
+                   "point [x, y, z] on the beam's axis (with a fixed direction the beam must "
+                   "reach the drum).");
   v.vec3_or_choice("direction", s.spray.direction, as_int(s.spray.direction_mode),
                    {"surface-normal", "vertical"}, 2, "-",
                    "Spray direction (towards the bed): \"surface-normal\" (inward normal of the "
