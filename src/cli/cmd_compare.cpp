@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <system_error>
 
 #include "backends/backend.h"
 #include "cli/commands.h"
@@ -169,15 +170,22 @@ Command add_compare_command(CLI::App& app) {
                   std::fprintf(stderr, "\ndrumsim: %s seed %d failed: %s\n", b.c_str(), k,
                                e.what());
                 }
+                std::error_code ec;  // a run whose setup was refused leaves no directory
+                rec.dir_kept = std::filesystem::exists(o.out_dir, ec);
                 in.runs.push_back(std::move(rec));
               }
             }
             if (g_stop.load()) in.interrupted = true;
 
-            // Bounce checks per backend (seconds each).
-            if (!in.interrupted)
+            // Bounce checks per backend (seconds each); Ctrl-C leaves the report without them.
+            try {
               for (const std::string& b : backends)
-                in.checks.emplace_back(b, compare::run_bounce_checks(base, b));
+                if (!in.interrupted)
+                  in.checks.emplace_back(b, compare::run_bounce_checks(base, b, &g_stop));
+            } catch (const Interrupted&) {
+              in.interrupted = true;
+              in.checks.clear();
+            }
 
             compare::write_report(out, compare::build_report(in));
             if (!a->quiet)

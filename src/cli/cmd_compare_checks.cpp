@@ -1,11 +1,14 @@
 // Bounce checks and bed-angle diagnostics of `drumsim compare` (see compare.h).
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <numbers>
 
 #include "backends/backend.h"
 #include "cli/compare.h"
+#include "core/error.h"
 #include "core/timestep.h"
 #include "io/tablet_csv.h"
 
@@ -14,22 +17,41 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
+// A check's steps at most (10 s or so of one Bullet tablet): a backend.bullet.dt of 1e-12 s would
+// have made the checks take 10^11 steps, after the runs had refused it.
+constexpr double kMaxCheckSteps = 1e7;
+
 // One or two tablets under a backend, without a drum.
 struct Rig {
   Model model;
   State state;
   std::unique_ptr<Backend> backend;
+  const std::atomic<bool>* stop = nullptr;  // Ctrl-C: throws Interrupted at the next step
+  // Refuses a check of `duration` that would take more than kMaxCheckSteps steps.
+  void budget(double duration) const {
+    if (duration / model.dt <= kMaxCheckSteps) return;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "the bounce check needs %.3g steps of %.3g s (at most %.0e)",
+                  duration / model.dt, model.dt, kMaxCheckSteps);
+    throw RunError(buf);
+  }
+  void step() {
+    if (stop && stop->load()) throw Interrupted("interrupted during the bounce checks");
+    backend->step(model, state, 1);
+  }
 };
 
 // The scene's materials, size and time step without its drum and planes. Bullet steps with its
 // own backend.bullet.dt (one Bullet step per call); every other backend with the scene's dt.
-Rig make_rig(const Scene& bare, const TabletSet& tablets, const std::string& backend) {
+Rig make_rig(const Scene& bare, const TabletSet& tablets, const std::string& backend,
+             const std::atomic<bool>* stop) {
   const TimeStepInfo ts = resolve_time_step(bare, tablets.radius, 0.5);
   Rig rig;
   rig.model = compile_model(bare, tablets.radius, backend == "bullet" ? bare.bullet.dt : ts.dt);
   rig.state = make_state(tablets);
   BackendOptions opts;
   opts.bullet = bare.bullet;
+  rig.stop = stop;
   rig.backend = make_backend(backend, opts);
   rig.backend->init(rig.model, rig.state);
   return rig;
@@ -48,7 +70,8 @@ TabletSet tablets_at(const std::vector<Vec3>& pos, const std::vector<Vec3>& vel,
 }
 
 // Drop from 5 radii above a plane normal to gravity; apex of the first rebound.
-DropCheck drop_check(const Scene& scene, const std::string& backend, double& dt) {
+DropCheck drop_check(const Scene& scene, const std::string& backend, double& dt,
+                     const std::atomic<bool>* stop) {
   Scene bare = scene;
   bare.drum.enabled = false;
   const double g = norm(scene.world.gravity) > 0 ? norm(scene.world.gravity) : 9.81;
@@ -60,13 +83,14 @@ DropCheck drop_check(const Scene& scene, const std::string& backend, double& dt)
   c.drop_height = 5 * r;
   c.impact_speed = std::sqrt(2 * g * c.drop_height);
   c.target = scene.wall_material.restitution * scene.wall_material.restitution;
-  Rig rig = make_rig(bare, tablets_at({up * (r + c.drop_height)}, {Vec3{}}, r), backend);
+  Rig rig = make_rig(bare, tablets_at({up * (r + c.drop_height)}, {Vec3{}}, r), backend, stop);
   dt = rig.model.dt;
   const double t_max = 4 * c.impact_speed / g + 0.05;
+  rig.budget(t_max);
   bool bounced = false;
   double apex = 0;
   for (double t = 0; t < t_max; t += rig.model.dt) {
-    rig.backend->step(rig.model, rig.state, 1);
+    rig.step();
     const double height = dot(rig.state.position(0), up) - r;
     const double v_up = dot(rig.state.velocity(0), up);
     if (!bounced) {
@@ -82,7 +106,8 @@ DropCheck drop_check(const Scene& scene, const std::string& backend, double& dt)
 }
 
 // Two tablets approaching at 0.4 m/s along x, a quarter radius apart, no gravity.
-HeadOnCheck head_on_check(const Scene& scene, const std::string& backend) {
+HeadOnCheck head_on_check(const Scene& scene, const std::string& backend,
+                          const std::atomic<bool>* stop) {
   Scene bare = scene;
   bare.drum.enabled = false;
   bare.planes.clear();
@@ -93,7 +118,7 @@ HeadOnCheck head_on_check(const Scene& scene, const std::string& backend) {
   c.target = scene.tablet_material.restitution;
   const double x0 = r + 0.5 * gap, v0 = 0.5 * c.approach_speed;
   Rig rig = make_rig(bare, tablets_at({{-x0, 0, 0}, {x0, 0, 0}}, {{v0, 0, 0}, {-v0, 0, 0}}, r),
-                     backend);
+                     backend, stop);
   const Model& m = rig.model;
   const PairLaw& law = m.tablet_tablet;
   const double m_star = 0.5 * m.mass[0], r_star = 0.5 * r;
@@ -101,8 +126,9 @@ HeadOnCheck head_on_check(const Scene& scene, const std::string& backend) {
   c.hertz_peak_overlap = hertz_peak_overlap(m_star, r_star, law.e_star, c.approach_speed) / r;
   int contact_steps = 0;
   bool touched = false;
+  rig.budget(0.1);
   for (double t = 0; t < 0.1; t += m.dt) {
-    rig.backend->step(m, rig.state, 1);
+    rig.step();
     const double overlap = 2 * r - norm(rig.state.position(1) - rig.state.position(0));
     if (overlap > 0) {
       touched = true;
@@ -119,11 +145,14 @@ HeadOnCheck head_on_check(const Scene& scene, const std::string& backend) {
 
 }  // namespace
 
-BounceChecks run_bounce_checks(const Scene& scene, const std::string& backend) {
+BounceChecks run_bounce_checks(const Scene& scene, const std::string& backend,
+                               const std::atomic<bool>* stop) {
   BounceChecks out;
   try {
-    out.drop = drop_check(scene, backend, out.dt);
-    out.head_on = head_on_check(scene, backend);
+    out.drop = drop_check(scene, backend, out.dt, stop);
+    out.head_on = head_on_check(scene, backend, stop);
+  } catch (const Interrupted&) {
+    throw;
   } catch (const std::exception& e) {
     out.error = e.what();
   }

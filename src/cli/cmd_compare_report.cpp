@@ -176,6 +176,7 @@ json build_report(const ReportInput& in) {
     j["seed_index"] = run.seed_index;
     j["seed"] = run.seed;
     j["dir"] = run.dir;
+    j["dir_kept"] = run.dir_kept;
     j["ok"] = run.error.empty() && !run.summary.is_null();
     if (!run.error.empty()) j["error"] = run.error;
     if (!run.summary.is_null()) {
@@ -368,7 +369,7 @@ void write_report(const std::string& dir, const json& r) {
   for (const json& run : r["runs"]) {
     md += "| " + run["backend"].get<std::string>() + " | " +
           std::to_string(run["seed"].get<std::uint64_t>()) + " | " + run["dir"].get<std::string>() +
-          " | " + fmt("%.3f", run.value("simulated_s", NAN)) + " | " +
+          (run.value("dir_kept", true) ? "" : " (not kept)") + " | " + fmt("%.3f", run.value("simulated_s", NAN)) + " | " +
           fmt("%.1f", run.value("wall_s", NAN)) + " | " +
           (run["ok"].get<bool>() ? std::string("ok") : "failed: " + run.value("error", "")) +
           " |\n";

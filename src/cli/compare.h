@@ -2,6 +2,7 @@
 // one shared settled packing per seed, the per-backend bounce checks, and the report
 // (compare.md for people, compare.csv and compare.json for tools).
 #pragma once
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -42,8 +43,11 @@ struct BounceChecks {
   std::string error;  // non-empty when a check could not run
 };
 
-// Runs both checks through `backend` with the scene's materials, gravity, size and steps.
-BounceChecks run_bounce_checks(const Scene& scene, const std::string& backend);
+// Runs both checks through `backend` with the scene's materials, gravity, size and steps. A check
+// that cannot run (or would take more than 10^7 steps) leaves its reason in `error`; `stop`
+// set (Ctrl-C) throws Interrupted.
+BounceChecks run_bounce_checks(const Scene& scene, const std::string& backend,
+                               const std::atomic<bool>* stop = nullptr);
 
 // --- Bed diagnostics from a trajectory (cmd_compare_checks.cpp) ------------------------------
 
@@ -68,6 +72,7 @@ struct RunRecord {
   int seed_index = 0;
   std::uint64_t seed = 0;
   std::string dir;           // relative to the output directory
+  bool dir_kept = true;      // false when the run's setup was refused (its directory removed)
   nlohmann::json summary;    // summary.json plus the compare diagnostics; null when failed
   std::string error;
 };
