@@ -128,6 +128,7 @@ Command add_compare_command(CLI::App& app) {
             in.scene = &base;
             in.backends = backends;
             bool failed = false;
+            const int threads = usable_threads(a->threads);
 
             // Runs: one shared packing per seed, every backend from it.
             for (int k = 0; k < a->seeds && !g_stop.load(); ++k) {
@@ -153,7 +154,7 @@ Command add_compare_command(CLI::App& app) {
                 JobOptions o;
                 o.backend = b;
                 o.out_dir = out + "/" + rec.dir;
-                o.threads = a->threads;
+                o.threads = threads;
                 o.quiet = a->quiet;
                 o.frames = a->frames;
                 o.stop = &g_stop;

@@ -83,7 +83,7 @@ Command add_run_command(CLI::App& app) {
             if (!a->resume.empty() && !a->sets.empty())
               throw InputError("run --resume: --set cannot change a run that is being resumed");
             JobOptions o;
-            o.threads = a->threads;
+            o.threads = usable_threads(a->threads);
             o.quiet = a->quiet;
             o.video = a->video;
             o.procs = a->procs;

@@ -1,7 +1,11 @@
 // Subcommands of `drumsim`. Each adds itself to the app and returns the action to run when it
 // was selected.
 #pragma once
+#include <sched.h>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <utility>
@@ -39,6 +43,20 @@ inline const CLI::Validator kFiniteNonNegative(
     "NUMBER >= 0");
 inline const CLI::Validator kNonEmpty(
     [](std::string& s) -> std::string { return s.empty() ? "must not be empty" : ""; }, "TEXT");
+
+// --threads past the CPUs this process may run on: each step would wait for preempted threads
+// (256 threads on 2 cores took minutes for what 2 do in a second). Capped, with a warning; the
+// DEM kernel's results are the same at any thread count.
+inline int usable_threads(int requested) {
+  cpu_set_t set;
+  const int cpus = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : requested;
+  if (requested <= std::max(1, cpus)) return requested;
+  std::fprintf(stderr,
+               "drumsim: warning: --threads %d is more than the %d CPUs this process may use; "
+               "using %d (results are the same at any thread count)\n",
+               requested, cpus, cpus);
+  return cpus;
+}
 
 using Action = std::function<int()>;
 using Command = std::pair<CLI::App*, Action>;

@@ -1,5 +1,6 @@
 // The drumsim command end to end: exit codes, messages, files written (or not).
 #include <gtest/gtest.h>
+#include <sched.h>
 
 #include <sys/wait.h>
 
@@ -228,6 +229,25 @@ TEST(Cli, ARunThatSpraysNoTabletSaysWhy) {
   const Result bed = drumsim(run + (d / "bed").string() + " --set tablets.count=300");
   EXPECT_EQ(bed.code, 0) << bed.output;
   EXPECT_EQ(bed.output.find("warning"), std::string::npos) << bed.output;
+}
+
+// More threads than CPUs crawled (each step waited for preempted threads: 256 threads took
+// minutes for a one-second run); they are capped at the CPUs this process may use, with a
+// warning.
+TEST(Cli, ThreadsBeyondTheCpusAreCapped) {
+  cpu_set_t set;
+  ASSERT_EQ(sched_getaffinity(0, sizeof set, &set), 0);
+  const int cpus = CPU_COUNT(&set);
+  if (cpus >= 256) GTEST_SKIP() << cpus << " CPUs: 256 threads are not too many here";
+  const fs::path d = scratch("threads");
+  const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
+                           "/scenes/small_drum.toml -q --threads 256 --set simulation.settle=0.05 "
+                           "--set simulation.duration=0.05 --out " + (d / "out").string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: --threads 256 is more than the " + std::to_string(cpus) +
+                          " CPUs this process may use; using " + std::to_string(cpus)),
+            std::string::npos)
+      << r.output;
 }
 
 TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
