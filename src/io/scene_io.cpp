@@ -580,10 +580,17 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   buf << in.rdbuf();
   Scene scene = parse_scene(buf.str(), path, overrides);
   scene.source_path = path;
-  // Relative CSV paths are relative to the scene file.
-  if (!scene.tablets.initial.empty() && fs::path(scene.tablets.initial).is_relative())
-    scene.tablets.initial =
-        (fs::path(path).parent_path() / scene.tablets.initial).lexically_normal().string();
+  // A relative CSV path is relative to the scene file, or given with --set, to the working
+  // directory; made absolute, so that scene.resolved.toml (read from the run directory by
+  // --resume) names the same file.
+  if (!scene.tablets.initial.empty() && fs::path(scene.tablets.initial).is_relative()) {
+    const auto& set = scene.set_keys;
+    const bool from_command_line =
+        std::find(set.begin(), set.end(), "tablets.initial") != set.end();
+    const fs::path base =
+        from_command_line ? fs::current_path(ec) : fs::absolute(fs::path(path).parent_path(), ec);
+    scene.tablets.initial = (base / scene.tablets.initial).lexically_normal().string();
+  }
   return scene;
 }
 

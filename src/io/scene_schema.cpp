@@ -97,7 +97,8 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
   v.set_active(true);
   v.text("initial", s.tablets.initial,
          "CSV with header id,x,y,z,vx,vy,vz,wx,wy,wz,r replacing the random fill and settling "
-         "(relative paths are relative to the scene file).");
+         "(relative paths are relative to the scene file; given with --set, to the working "
+         "directory).");
   v.end_table();
 
   v.table_array(

@@ -1,7 +1,6 @@
 // The drumsim command end to end: exit codes, messages, files written (or not).
 #include <gtest/gtest.h>
 #include <sched.h>
-
 #include <sys/wait.h>
 
 #include <array>
@@ -30,6 +29,11 @@ fs::path scratch(const std::string& name) {
 }
 
 void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+std::string read_file(const fs::path& p) {
+  std::stringstream ss;
+  ss << std::ifstream(p).rdbuf();
+  return ss.str();
+}
 
 TEST(Cli, UnknownKeyExitsTwoNamingFileLineKeyAndWritesNothing) {
   const fs::path d = scratch("unknown");
@@ -248,6 +252,33 @@ TEST(Cli, ThreadsBeyondTheCpusAreCapped) {
                           " CPUs this process may use; using " + std::to_string(cpus)),
             std::string::npos)
       << r.output;
+}
+
+// A relative tablets.initial is relative to its scene file, and scene.resolved.toml names it by
+// its absolute path: that file (which --resume reads from the run directory) runs from
+// anywhere. It used to keep the path relative to the working directory, so a resume of such a
+// run always failed.
+TEST(Cli, ARelativeInitialCsvSurvivesTheResolvedScene) {
+  const fs::path d = scratch("relative_initial");
+  const std::string quick = " -q --set simulation.settle=0.05 --set simulation.duration=0.02";
+  ASSERT_EQ(drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml" + quick +
+                    " --out " + (d / "packing").string())
+                .code,
+            0);
+  fs::create_directories(d / "sub");
+  fs::copy_file(d / "packing" / "initial.csv", d / "sub" / "init.csv");
+  write(d / "sub" / "s.toml", "[drum]\ndiameter = 0.04\nlength = 0.04\n"
+                              "[tablets]\ninitial = \"init.csv\"\n");
+  const Result first = drumsim("run " + (d / "sub" / "s.toml").string() + quick + " --out " +
+                               (d / "elsewhere" / "r1").string());
+  ASSERT_EQ(first.code, 0) << first.output;
+  const std::string resolved = read_file(d / "elsewhere" / "r1" / "scene.resolved.toml");
+  EXPECT_NE(resolved.find("initial = \"" + fs::absolute(d / "sub" / "init.csv").string() + "\""),
+            std::string::npos)
+      << resolved;
+  const Result again = drumsim("run " + (d / "elsewhere" / "r1" / "scene.resolved.toml").string() +
+                               quick + " --out " + (d / "r2").string());
+  EXPECT_EQ(again.code, 0) << again.output;
 }
 
 TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
