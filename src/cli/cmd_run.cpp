@@ -55,8 +55,12 @@ Command add_run_command(CLI::App& app) {
   sub->add_option("--resume", a->resume,
                   "Continue the interrupted run in this directory from its checkpoint")
       ->excludes(scene_opt);
-  sub->add_option("--backend", a->backend, "Solver backend: dem | bullet | liggghts")->capture_default_str();
-  sub->add_option("--out", a->out, "Output directory (default runs/<scene-name>)")->check(kNonEmpty);
+  CLI::Option* backend_opt =
+      sub->add_option("--backend", a->backend, "Solver backend: dem | bullet | liggghts")
+          ->capture_default_str();
+  CLI::Option* out_opt =
+      sub->add_option("--out", a->out, "Output directory (default runs/<scene-name>)")
+          ->check(kNonEmpty);
   sub->add_option("--threads", a->threads, "Threads for the DEM kernel")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
@@ -77,11 +81,15 @@ Command add_run_command(CLI::App& app) {
   sub->add_flag("--video", a->video,
                 "Also DIR/frames.mp4 from the PNG frames (needs ffmpeg, output.frame_interval > 0)");
 #endif
-  return {sub, [a]() {
+  return {sub, [a, backend_opt, out_opt]() {
             if (a->scene.empty() && a->resume.empty())
               throw InputError("run: give a SCENE file or --resume DIR");
             if (!a->resume.empty() && !a->sets.empty())
               throw InputError("run --resume: --set cannot change a run that is being resumed");
+            // (they were ignored: the checkpoint names its backend, the run its directory)
+            if (!a->resume.empty() && (backend_opt->count() > 0 || out_opt->count() > 0))
+              throw InputError("run --resume: the backend and the directory are the resumed "
+                               "run's; remove --backend and --out");
             JobOptions o;
             o.threads = usable_threads(a->threads);
             o.quiet = a->quiet;
@@ -124,7 +132,8 @@ Command add_run_command(CLI::App& app) {
                            s["checkpoint"].get<bool>()
                                ? ("checkpoint written; continue with: drumsim run --resume " +
                                   o.out_dir).c_str()
-                               : "this backend cannot checkpoint; nothing was kept");
+                               : "this backend cannot checkpoint, so the run cannot be "
+                                 "continued (its scene.resolved.toml and initial.csv stay)");
               return 130;
             }
             if (s.contains("alpha_trace_missing_ids"))  // a warning even with --quiet

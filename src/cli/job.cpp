@@ -137,6 +137,10 @@ LiggghtsOptions liggghts_options(const Scene& scene, const Model& model, const J
 std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prepared& prepared,
                                       std::string& backend) {
   const std::string scene_path = dir + "/scene.resolved.toml";
+  std::error_code ec;
+  if (std::filesystem::exists(dir + "/summary.json", ec) &&
+      std::filesystem::exists(scene_path, ec))  // (an interrupted run writes no summary)
+    throw InputError(dir + ": this run is complete (it has its summary.json): nothing to resume");
   scene = load_scene(scene_path);
   std::vector<std::uint8_t> payload = read_checkpoint(dir + "/checkpoint.bin");
   BlobReader r(payload.data(), payload.size(), dir + "/checkpoint.bin");
@@ -173,6 +177,21 @@ class UndoNewDirectory {
   bool armed_;
 };
 
+// A new run into the directory of an earlier one (it has scene.resolved.toml): the earlier
+// run's outputs go first, or those this run does not write (a trajectory it turns off, frames,
+// a checkpoint) would stay beside its own and describe another run. Other files are kept.
+void remove_earlier_outputs(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(dir + "/scene.resolved.toml", ec)) return;
+  for (const char* f : {"summary.json", "checkpoint.bin", "trajectory.csv", "tablets.csv",
+                        "cov.csv", "repose.csv", "alpha_trace.csv", "frame_alpha.csv",
+                        "timing.json", "final.png", "frames.mp4"}) {
+    fs::remove(dir + "/" + f, ec);  // (not f.tmp: this run's own are open by now)
+  }
+  fs::remove_all(dir + "/frames", ec);
+}
+
 }  // namespace
 
 void check_job_options(const JobOptions& o) {
@@ -195,6 +214,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   auto write_scene_and_packing = [&] {
     undo.disarm();
     if (resume) return;
+    if (!created) remove_earlier_outputs(dir);
     write_file_atomic(dir + "/scene.resolved.toml", scene_to_toml(scene));
     write_initial_csv(dir + "/initial.csv", prepared.state, prepared.model);
   };
@@ -271,8 +291,10 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
       run_rotation(model, state, *backend, scene.simulation.duration, list, ropt);
 
   if (stats.interrupted) {
+    // A checkpoint keeps the partial outputs for the resume; without one they are dropped.
     if (checkpointable) checkpoint.write(model, state);
-    for (RunObserver* ob : observers.list()) ob->suspend();
+    if (checkpointable)
+      for (RunObserver* ob : observers.list()) ob->suspend();
     nlohmann::json partial;
     partial["interrupted"] = true;
     partial["checkpoint"] = checkpointable;

@@ -1,6 +1,7 @@
 #include "io/checkpoint.h"
 
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -55,6 +56,9 @@ void write_checkpoint(const std::string& path, const std::vector<std::uint8_t>& 
 }
 
 std::vector<std::uint8_t> read_checkpoint(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path + ": is a directory; expected the run's checkpoint");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": no checkpoint (the run stopped before its first one?)");
   const std::vector<std::uint8_t> all((std::istreambuf_iterator<char>(in)),

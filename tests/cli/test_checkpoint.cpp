@@ -116,6 +116,29 @@ TEST_F(Checkpoint, InterruptWritesACheckpointAndExitsCleanly) {
   EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
 }
 
+// A backend that cannot checkpoint (Bullet), interrupted: exit 130, and the partial trajectory
+// (of no use without a checkpoint) is removed, not left as trajectory.csv.tmp.
+TEST(Interrupt, WithoutACheckpointLeavesNoPartialFiles) {
+  const fs::path d = fs::temp_directory_path() / ("drumsim_int_bullet_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  const pid_t pid = spawn({"run", std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml",
+                           "--backend", "bullet", "--out", d.string(), "--set",
+                           "simulation.settle=0.05", "--set", "simulation.duration=60",
+                           "--set", "output.trajectory_interval=0.01", "--quiet"});
+  const auto t0 = std::chrono::steady_clock::now();
+  std::error_code ec;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60) &&
+         !(fs::exists(d / "trajectory.csv.tmp", ec) &&
+           fs::file_size(d / "trajectory.csv.tmp", ec) > 20000))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGINT);
+  EXPECT_EQ(wait_exit(pid), 130);
+  EXPECT_FALSE(fs::exists(d / "trajectory.csv.tmp"));
+  EXPECT_FALSE(fs::exists(d / "trajectory.csv"));
+  EXPECT_TRUE(fs::exists(d / "scene.resolved.toml"));
+  fs::remove_all(d);
+}
+
 // SIGINT while settling (nothing made yet): exit 130 at the next 0.02 s of settling, nothing
 // written. It used to be ignored until settling ended (minutes, or never for absurd scenes).
 TEST(Interrupt, WhileSettlingExitsAt130AndWritesNothing) {
@@ -160,6 +183,15 @@ TEST_F(Checkpoint, CorruptedTruncatedOrForeignCheckpointsAreRefused) {
   const std::string good = slurp(d / "checkpoint.bin");
   ASSERT_GT(good.size(), 100u);
   auto resume_code = [&] { return wait_exit(spawn({"run", "--resume", d.string(), "--quiet"})); };
+  // The run is complete: nothing to resume (it used to complain about a missing partial file).
+  EXPECT_EQ(resume_code(), 2);
+  fs::remove(d / "summary.json");  // as after an interruption, for the checkpoint's own checks
+  // A directory in its place (was an internal error, exit 1).
+  fs::rename(d / "checkpoint.bin", d / "checkpoint.saved");
+  fs::create_directory(d / "checkpoint.bin");
+  EXPECT_EQ(resume_code(), 2);
+  fs::remove(d / "checkpoint.bin");
+  fs::rename(d / "checkpoint.saved", d / "checkpoint.bin");
   // Truncated.
   std::ofstream(d / "checkpoint.bin", std::ios::binary) << good.substr(0, good.size() / 2);
   EXPECT_EQ(resume_code(), 2);

@@ -281,6 +281,33 @@ TEST(Cli, ARelativeInitialCsvSurvivesTheResolvedScene) {
   EXPECT_EQ(again.code, 0) << again.output;
 }
 
+// --resume takes the backend from the checkpoint and the directory is the run's: --backend and
+// --out were silently ignored (exit 0, the run resumed with dem in the old directory).
+TEST(Cli, ResumeRefusesBackendAndOut) {
+  for (const char* extra : {" --backend bullet", " --backend junk", " --out /tmp/elsewhere"}) {
+    const Result r = drumsim(std::string("run --resume /tmp/no_such_run") + extra);
+    EXPECT_EQ(r.code, 2) << extra << ": " << r.output;
+    EXPECT_NE(r.output.find("remove --backend and --out"), std::string::npos) << r.output;
+  }
+}
+
+// A new run into an earlier run's directory: the earlier outputs it does not write itself (here
+// the trajectory, turned off) are removed, not left to describe another run; other files stay.
+TEST(Cli, ARunIntoAnEarlierRunsDirectoryRemovesItsOutputs) {
+  const fs::path d = scratch("rerun");
+  const std::string run = "run " + std::string(DRUMSIM_SOURCE_DIR) +
+                          "/scenes/small_drum.toml -q --set simulation.settle=0.05 "
+                          "--set simulation.duration=0.05 --out " + (d / "out").string();
+  ASSERT_EQ(drumsim(run).code, 0);
+  ASSERT_TRUE(fs::exists(d / "out" / "trajectory.csv"));
+  write(d / "out" / "notes.txt", "mine\n");
+  const Result again = drumsim(run + " --set output.trajectory_interval=0");
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_FALSE(fs::exists(d / "out" / "trajectory.csv"));
+  EXPECT_TRUE(fs::exists(d / "out" / "summary.json"));
+  EXPECT_EQ(read_file(d / "out" / "notes.txt"), "mine\n");
+}
+
 TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
   const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
                            "/scenes/yamane1995.toml --set drum.diameter=3.0 --set drum.length=3.0 "
