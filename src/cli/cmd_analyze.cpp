@@ -1,6 +1,7 @@
 // `drumsim analyze TRAJECTORY --scene SCENE`: the coating statistics recomputed from a saved
 // trajectory — drumsim's trajectory.csv or a LAMMPS/LIGGGHTS `dump custom` file — with the
 // same engine and writers as `drumsim run`, so a run analysed offline matches its online numbers.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -18,6 +19,31 @@
 #include "io/tablet_csv.h"
 
 namespace drumsim {
+namespace {
+
+// A trajectory of another scene (a larger drum): its first frame's tablets must lie in this
+// scene's drum, within one radius (the outputs would be meaningless, with exit 0).
+void check_fits_the_drum(const Scene& scene, const FrameView& v, const std::string& path) {
+  if (!scene.drum.enabled) return;
+  const double radius = 0.5 * scene.drum.diameter, half = 0.5 * scene.drum.length;
+  int outside = 0, first = -1;
+  for (int i = 0; i < v.n; ++i) {
+    const double x = v.pos[3 * i], y = v.pos[3 * i + 1], z = v.pos[3 * i + 2];
+    const double r = v.radius ? v.radius[i] : 0.0;
+    const bool out = std::hypot(x, y) > radius + r ||
+                     (scene.drum.end_walls != EndWalls::kNone && std::abs(z) > half + r);
+    if (out && outside++ == 0) first = v.id[i];
+  }
+  if (outside == 0) return;
+  char buf[300];
+  std::snprintf(buf, sizeof buf,
+                ": %d of %d tablets (the first: id %d) lie outside the scene's drum (diameter "
+                "%g m, length %g m) at t = %g s: this trajectory is not of that scene",
+                outside, v.n, first, scene.drum.diameter, scene.drum.length, v.t);
+  throw InputError(path + buf);
+}
+
+}  // namespace
 
 Command add_analyze_command(CLI::App& app) {
   struct Args {
@@ -41,25 +67,39 @@ Command add_analyze_command(CLI::App& app) {
   sub->add_option("--format", a->format, "auto | csv | lammps")
       ->check(CLI::IsMember({"auto", "csv", "lammps"}))
       ->capture_default_str();
-  sub->add_option("--dt", a->dt,
+  CLI::Option* dt_opt = sub->add_option("--dt", a->dt,
                   "LAMMPS dumps: seconds per TIMESTEP (default: the scene's simulation.dt, "
                   "\"auto\" resolved as for a run)")
       ->check(kFinitePositive);
-  sub->add_option("--step0", a->step0, "LAMMPS dumps: TIMESTEP at which rotation started")
-      ->capture_default_str();
+  CLI::Option* step0_opt =
+      sub->add_option("--step0", a->step0, "LAMMPS dumps: TIMESTEP at which rotation started")
+          ->capture_default_str();
   sub->add_flag("--quiet,-q", a->quiet, "No informational output");
 
   return {
-      sub, [a]() {
+      sub, [a, dt_opt, step0_opt]() {
+        namespace fs = std::filesystem;
         const Scene scene = load_scene(a->scene, a->sets);
         const bool lammps =
             a->format == "lammps" || (a->format == "auto" && looks_like_lammps_dump(a->trajectory));
+        // (they were ignored: a drumsim CSV carries its times)
+        if (!lammps && (dt_opt->count() > 0 || step0_opt->count() > 0))
+          throw InputError("analyze: --dt and --step0 are for LAMMPS dumps; " + a->trajectory +
+                           " is a drumsim trajectory CSV, which has its times");
+        const fs::path parent = fs::path(a->trajectory).parent_path();
         std::string out = a->out;
-        if (out.empty()) {
-          const auto parent = std::filesystem::path(a->trajectory).parent_path();
-          out = (parent.empty() ? std::filesystem::path("analysis") : parent / "analysis").string();
-        }
+        if (out.empty()) out = (parent.empty() ? fs::path("analysis") : parent / "analysis").string();
+        // A run's own directory: its summary.json and tablets.csv would be replaced by this
+        // re-analysis (and its state hash and timings lost).
+        std::error_code ec;
+        if (fs::equivalent(out, parent.empty() ? fs::path(".") : parent, ec) &&
+            fs::exists(fs::path(out) / "scene.resolved.toml", ec))
+          throw InputError("analyze --out " + out + ": that is the run's own directory, whose "
+                           "summary.json this would overwrite; leave --out out (" +
+                           (parent / "analysis").string() + ") or choose another");
+        const bool created = !fs::exists(out, ec) && !ec;
         ensure_output_dir(out);
+        UndoNewDirectory undo(out, created);  // an error below leaves no empty directory
 
         CoatingAnalysis engine(scene);
         std::optional<AtomicFile> alpha_file;
@@ -71,7 +111,7 @@ Command add_analyze_command(CLI::App& app) {
         // spacing is a later part of the run and is left out.
         const double duration = scene.simulation.duration;
         double dt = a->dt, prev_t = NAN;
-        int read = 0, used = 0, after = 0;
+        int read = 0, used = 0, after = 0, analysed = 0;
         auto on_frame = [&](const Frame& f) {
           ++read;
           FrameView v = f.view();
@@ -85,6 +125,8 @@ Command add_analyze_command(CLI::App& app) {
             ++after;
             return;
           }
+          if (used == 0) check_fits_the_drum(scene, v, a->trajectory);
+          if (v.t >= scene.analysis.start) ++analysed;
           try {
             engine.add_frame(v);
           } catch (const InputError& e) {
@@ -105,6 +147,16 @@ Command add_analyze_command(CLI::App& app) {
         if (used == 0)
           throw InputError(a->trajectory + ": no frames within the analysis window (t <= " +
                            std::to_string(duration) + " s)");
+        // (a window with no time in it gave exit 0 and empty statistics)
+        if (analysed < 2) {
+          char buf[300];
+          std::snprintf(buf, sizeof buf,
+                        ": %d frame(s) from analysis.start = %g s to simulation.duration = %g s "
+                        "(the frames used reach t = %g s%s); the statistics need two",
+                        analysed, scene.analysis.start, duration, prev_t,
+                        lammps ? "; check --dt and --step0" : "");
+          throw InputError(a->trajectory + buf);
+        }
 
         nlohmann::json summary;
         summary["scene"] = scene.name;
@@ -118,6 +170,7 @@ Command add_analyze_command(CLI::App& app) {
         write_analysis_outputs(engine, out, summary);
         if (alpha_file) alpha_file->commit();
         write_file_atomic(out + "/summary.json", summary.dump(2) + "\n");
+        undo.disarm();
         if (!a->quiet) {
           const double interval = summary["analysis_sample_interval_s"].is_number()
                                       ? summary["analysis_sample_interval_s"].get<double>()

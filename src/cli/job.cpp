@@ -159,24 +159,6 @@ std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prep
 
 namespace {
 
-// Removes the output directory a run created if the run's setup fails (exit 2 writes nothing);
-// disarmed once the setup is done. A directory that existed is never touched.
-class UndoNewDirectory {
- public:
-  UndoNewDirectory(std::string dir, bool created) : dir_(std::move(dir)), armed_(created) {}
-  ~UndoNewDirectory() {
-    std::error_code ec;
-    if (armed_) std::filesystem::remove_all(dir_, ec);
-  }
-  UndoNewDirectory(const UndoNewDirectory&) = delete;
-  UndoNewDirectory& operator=(const UndoNewDirectory&) = delete;
-  void disarm() { armed_ = false; }
-
- private:
-  std::string dir_;
-  bool armed_;
-};
-
 // A new run into the directory of an earlier one (it has scene.resolved.toml): the earlier
 // run's outputs go first, or those this run does not write (a trajectory it turns off, frames,
 // a checkpoint) would stay beside its own and describe another run. Other files are kept.

@@ -3,7 +3,10 @@
 // Shared by `drumsim run`, `drumsim compare` and `drumsim sweep`.
 #pragma once
 #include <atomic>
+#include <filesystem>
 #include <string>
+#include <system_error>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -11,6 +14,24 @@
 #include "sim/prepare.h"
 
 namespace drumsim {
+
+// Removes an output directory the command created if its setup fails (exit 2 writes nothing);
+// disarmed once the setup is done. A directory that existed is never touched.
+class UndoNewDirectory {
+ public:
+  UndoNewDirectory(std::string dir, bool created) : dir_(std::move(dir)), armed_(created) {}
+  ~UndoNewDirectory() {
+    std::error_code ec;
+    if (armed_) std::filesystem::remove_all(dir_, ec);
+  }
+  UndoNewDirectory(const UndoNewDirectory&) = delete;
+  UndoNewDirectory& operator=(const UndoNewDirectory&) = delete;
+  void disarm() { armed_ = false; }
+
+ private:
+  std::string dir_;
+  bool armed_;
+};
 
 struct JobOptions {
   std::string backend = "dem";

@@ -211,4 +211,44 @@ TEST(AnalysisCli, MalformedInputIsAnInputErrorWithFileAndLine) {
   EXPECT_NE(err.find("bad.csv:2"), std::string::npos) << err;
 }
 
+// What analyze used to accept with exit 0 (and empty or meaningless statistics): --dt for a
+// CSV (ignored), an analysis window with no frames in it, a trajectory of a larger drum, and
+// --out pointing at the run's own directory (its summary.json replaced). Each is exit 2, and
+// an output directory made for the analysis is not left behind empty.
+TEST(AnalysisCli, MisfitOptionsAndWindowsAreRefused) {
+  const TempDir tmp("analysis_misfit");
+  const fs::path& dir = tmp.path;
+  const std::string small = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml";
+  ASSERT_EQ(run(kBinary + " run " + small + " --quiet --set simulation.settle=0.05 --set "
+                "simulation.duration=0.1 --set output.trajectory_interval=0.01 --out " +
+                (dir / "run").string(), dir / "run.err"),
+            0)
+      << slurp(dir / "run.err");
+  const std::string analyze = kBinary + " analyze " + (dir / "run" / "trajectory.csv").string() +
+                              " --scene " + small + " --quiet";
+  struct Case {
+    std::string args, expect;
+  };
+  const Case cases[] = {
+      {" --dt 0.001", "--dt and --step0 are for LAMMPS dumps"},
+      {" --step0 5", "--dt and --step0 are for LAMMPS dumps"},
+      {" --set analysis.start=0.5", "0 frame(s) from analysis.start = 0.5 s"},
+      {" --set drum.diameter=0.02", "lie outside the scene's drum (diameter 0.02 m"},
+  };
+  for (const Case& c : cases) {
+    std::string err;
+    EXPECT_EQ(run(analyze + c.args + " --out " + (dir / "new").string(), dir / "a.err", &err), 2)
+        << c.args << ": " << err;
+    EXPECT_NE(err.find(c.expect), std::string::npos) << c.args << ": " << err;
+    EXPECT_FALSE(fs::exists(dir / "new")) << c.args;
+  }
+  const std::string before = slurp(dir / "run" / "summary.json");
+  std::string err;
+  EXPECT_EQ(run(analyze + " --out " + (dir / "run").string(), dir / "a.err", &err), 2) << err;
+  EXPECT_NE(err.find("that is the run's own directory"), std::string::npos) << err;
+  EXPECT_EQ(slurp(dir / "run" / "summary.json"), before);
+  EXPECT_EQ(run(analyze, dir / "a.err", &err), 0) << err;  // the default: <run>/analysis
+  EXPECT_TRUE(fs::exists(dir / "run" / "analysis" / "summary.json"));
+}
+
 }  // namespace
