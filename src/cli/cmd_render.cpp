@@ -191,12 +191,28 @@ int run_render(const RenderArgs& a) {
       if (!a.quiet) std::fprintf(stderr, "drumsim: wrote %s (%.3g frames/s)\n", mp4.c_str(), fps);
     }
   } else {
+    // --out is the PNG file: checked before the trajectory is read and drawn (a directory, or
+    // a missing parent, failed only at the rename, as a run failure).
+    if (!a.out.empty()) {
+      const fs::path o(a.out);
+      std::error_code ec;
+      if (fs::is_directory(o, ec))
+        throw InputError("--out " + a.out + ": is a directory; --out names the PNG file (" +
+                         "--all writes into a directory)");
+      const fs::path parent = o.parent_path();
+      if (!parent.empty() && !fs::is_directory(parent, ec))
+        throw InputError("--out " + a.out + ": no directory " + parent.string());
+    }
     // The frame nearest to --time, or the last one.
     std::optional<Frame> best;
     Coloring best_coloring;
     read_trajectory_csv(traj.string(), [&](const Frame& f) {
       replay.feed(f);
-      if (!best || std::isnan(a.time) || std::abs(f.t - a.time) < std::abs(best->t - a.time)) {
+      // Nearest; a tie (also when T is so far off that the differences round alike) goes to
+      // the frame on T's side, so a T past the run gives the last frame, not the first.
+      const double d = best ? std::abs(f.t - a.time) : 0, d_best = best ? std::abs(best->t - a.time) : 0;
+      if (!best || std::isnan(a.time) || d < d_best ||
+          (d == d_best && (f.t - best->t) * (a.time - best->t) > 0)) {
         best = f;
         best_coloring = replay.current();
       }

@@ -1,5 +1,7 @@
 // drumsim: tablets tumbling in a rotating coating drum (Yamane et al. 1995, and beyond).
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <string>
 #include <vector>
@@ -41,7 +43,14 @@ int main(int argc, char** argv) {
   for (auto& [sub, action] : commands) {
     if (!sub->parsed()) continue;
     try {
-      return action();
+      const int code = action();
+      // Output to a full disk or a closed pipe (schema > /dev/full) used to exit 0.
+      if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+        std::fprintf(stderr, "drumsim: error: cannot write the output: %s\n",
+                     std::strerror(errno));
+        return kExitRuntime;
+      }
+      return code;
     } catch (const InputError& e) {
       std::fprintf(stderr, "\ndrumsim: error: %s\n", e.what());
       return kExitBadInput;
@@ -49,7 +58,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "\ndrumsim: interrupted %s\n", e.what());
       return kExitInterrupted;
     } catch (const RunError& e) {
-      std::fprintf(stderr, "\ndrumsim: run failed: %s\n", e.what());
+      std::fprintf(stderr, "\ndrumsim: %s failed: %s\n", sub->get_name().c_str(), e.what());
       return kExitRuntime;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "\ndrumsim: internal error: %s\n", e.what());

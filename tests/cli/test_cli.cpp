@@ -308,6 +308,16 @@ TEST(Cli, ARunIntoAnEarlierRunsDirectoryRemovesItsOutputs) {
   EXPECT_EQ(read_file(d / "out" / "notes.txt"), "mine\n");
 }
 
+// Standard output that cannot be written (a full disk) is an error, not exit 0.
+TEST(Cli, AnUnwritableStandardOutputIsAnError) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const fs::path err = scratch("full") / "err";
+  const int status = std::system(
+      (std::string(DRUMSIM_BINARY) + " schema > /dev/full 2> " + err.string()).c_str());
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1);
+  EXPECT_NE(read_file(err).find("cannot write the output"), std::string::npos) << read_file(err);
+}
+
 TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
   const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
                            "/scenes/yamane1995.toml --set drum.diameter=3.0 --set drum.length=3.0 "

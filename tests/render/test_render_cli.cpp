@@ -66,6 +66,31 @@ TEST(RenderCli, TimeSizeCameraAndDefaultName) {
   EXPECT_EQ(drumsim::read_png(out.string()).width, 64);
 }
 
+// A --time far past the run gives the last frame: the distances to 1e17 round alike, and the
+// first frame used to win the tie (1e15 picked a middle one).
+TEST(RenderCli, ATimePastTheRunGivesTheLastFrame) {
+  const fs::path d = fake_run("late");
+  for (const char* t : {"1e9", "1e15", "1e17", "1e308"}) {
+    const Result r = drumsim("render " + d.string() + " --time " + t + " --out " +
+                             (d / "late.png").string());
+    ASSERT_EQ(r.code, 0) << t << ": " << r.output;
+    EXPECT_NE(r.output.find("t = 0.100 s"), std::string::npos) << t << ": " << r.output;
+  }
+}
+
+// --out for one frame names a file: a directory, or a missing parent directory, is exit 2
+// before anything is drawn (it failed at the final rename, exit 1, as "run failed").
+TEST(RenderCli, AnOutputPathThatCannotBeWrittenIsRefusedFirst) {
+  const fs::path d = fake_run("outpath");
+  const Result dir = drumsim("render " + d.string() + " --out " + d.string());
+  EXPECT_EQ(dir.code, 2) << dir.output;
+  EXPECT_NE(dir.output.find("is a directory; --out names the PNG file"), std::string::npos)
+      << dir.output;
+  const Result parent = drumsim("render " + d.string() + " --out " + (d / "no" / "x.png").string());
+  EXPECT_EQ(parent.code, 2) << parent.output;
+  EXPECT_NE(parent.output.find("no directory"), std::string::npos) << parent.output;
+}
+
 TEST(RenderCli, AllFramesIntoADirectory) {
   const fs::path d = fake_run("all");
   const Result r =
