@@ -410,7 +410,9 @@ class DocWriter final : public SchemaVisitor {
 };
 
 // Applies one --set key.path=value to the tree. A value that is not TOML is taken as a string.
-std::string apply_override(toml::table& root, const std::string& assignment) {
+// `earlier`: the keys set by the overrides before this one.
+std::string apply_override(toml::table& root, const std::string& assignment,
+                           const std::set<std::string>& earlier) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw InputError("--set " + assignment + ": expected key.path=value");
@@ -437,11 +439,17 @@ std::string apply_override(toml::table& root, const std::string& assignment) {
       throw InputError("--set " + assignment + ": '" + parts[i] + "' is not a table");
     t = n->as_table();
   }
-  // Keys that exclude each other: overriding one drops the others the file gave.
+  // Keys that exclude each other: overriding one drops the others the file gave; two given on
+  // the command line contradict each other (the last one used to win silently).
   if (parts.size() == 2 && parts[0] == "tablets" &&
       (parts[1] == "count" || parts[1] == "fill" || parts[1] == "initial"))
-    for (const char* other : {"count", "fill", "initial"})
-      if (parts[1] != other) t->erase(other);
+    for (const char* other : {"count", "fill", "initial"}) {
+      if (parts[1] == other) continue;
+      if (earlier.count(std::string("tablets.") + other))
+        throw InputError("--set " + key + ": tablets." + other + " is also set, and they exclude "
+                         "each other (tablets.count, tablets.fill, tablets.initial); give one");
+      t->erase(other);
+    }
   toml::table parsed;
   try {
     parsed = toml::parse("v = " + value);
@@ -518,7 +526,7 @@ void validate(Scene& s, const TomlReader& r) {
 Scene parse_tree(toml::table& root, const std::string& origin,
                  const std::vector<std::string>& overrides) {
   std::set<std::string> overridden;
-  for (const auto& o : overrides) overridden.insert(apply_override(root, o));
+  for (const auto& o : overrides) overridden.insert(apply_override(root, o, overridden));
   Scene scene;
   TomlReader reader(root, origin, overridden);
   visit_scene(reader, scene);

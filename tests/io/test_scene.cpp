@@ -155,6 +155,17 @@ TEST(Scene, SprayBeamThatMissesTheDrumIsAnError) {
   EXPECT_EQ(error_of("[spray]\ncenter = [0.2, 0.0, 0.0]\n"), "(no error)");  // surface-normal
 }
 
+// Two of tablets.count / fill / initial on the command line contradict each other (the last
+// one won silently); one of them still replaces the file's.
+TEST(Scene, ExclusiveTabletKeysTwiceOnTheCommandLineAreAnError) {
+  const std::string e = error_of("", {"tablets.count=10", "tablets.fill=0.3"});
+  EXPECT_NE(e.find("--set tablets.fill: tablets.count is also set"), std::string::npos) << e;
+  EXPECT_NE(error_of("", {"tablets.initial=a.csv", "tablets.count=3"}).find("exclude each other"),
+            std::string::npos);
+  EXPECT_EQ(error_of("[tablets]\nfill = 0.2\n", {"tablets.count=10"}), "(no error)");
+  EXPECT_EQ(error_of("", {"tablets.count=10", "tablets.count=20"}), "(no error)");
+}
+
 TEST(Scene, BadOverrideNamesTheCommandLine) {
   const std::string e = error_of("", {"drum.rpm=fast"});
   EXPECT_NE(e.find("command line (--set drum.rpm)"), std::string::npos) << e;
