@@ -148,6 +148,13 @@ HeadOnCheck head_on_check(const Scene& scene, const std::string& backend,
 BounceChecks run_bounce_checks(const Scene& scene, const std::string& backend,
                                const std::atomic<bool>* stop) {
   BounceChecks out;
+  if (backend == "liggghts") {  // (it failed as "--backend liggghts needs a work directory")
+    out.not_run = true;
+    out.error = "the checks step one or two tablets in-process, one step per call; LIGGGHTS "
+                "runs as a separate process (its deck's contact law, and its repose angle against "
+                "the DEM backend's, are tested in tests/liggghts)";
+    return out;
+  }
   try {
     out.drop = drop_check(scene, backend, out.dt, stop);
     out.head_on = head_on_check(scene, backend, stop);

@@ -225,6 +225,7 @@ json build_report(const ReportInput& in) {
       json v;
       if (!bc.error.empty()) {
         v["error"] = bc.error;
+        if (bc.not_run) v["not_run"] = true;
         v["measured"] = v["target"] = v["deviation"] = nullptr;
       } else {
         v["measured"] = number_or_null(c.measured(bc));
@@ -346,7 +347,7 @@ void write_report(const std::string& dir, const json& r) {
       }
       const json& v = c["backends"][b];
       if (v.contains("error")) {
-        md += " failed |";
+        md += v.value("not_run", false) ? " not run |" : " failed |";
         continue;
       }
       md.append(" ")
@@ -360,7 +361,9 @@ void write_report(const std::string& dir, const json& r) {
   for (const json& c : r["checks"]) {
     for (const std::string& b : backends)
       if (c["backends"].contains(b) && c["backends"][b].contains("error"))
-        md += "\n- " + b + " checks failed: " + c["backends"][b]["error"].get<std::string>();
+        md += "\n- " + b + " checks " +
+              (c["backends"][b].value("not_run", false) ? "not run: " : "failed: ") +
+              c["backends"][b]["error"].get<std::string>();
     break;
   }
 

@@ -41,6 +41,7 @@ struct BounceChecks {
   HeadOnCheck head_on;
   double dt = 0;      // step the checks ran with [s] (Bullet: backend.bullet.dt)
   std::string error;  // non-empty when a check could not run
+  bool not_run = false;  // not run at all for this backend (error says why)
 };
 
 // Runs both checks through `backend` with the scene's materials, gravity, size and steps. A check

@@ -172,6 +172,30 @@ TEST(CompareCli, ABackendThatRefusesItsSettingsIsReportedNotRun) {
   fs::remove_all(dir);
 }
 
+// LIGGGHTS runs in compare like the others, but the bounce checks (one or two tablets stepped
+// in-process) are not run for it: the report says so instead of showing an internal error.
+TEST(CompareCli, LiggghtsChecksAreMarkedNotRun) {
+  if (std::system("command -v liggghts > /dev/null 2>&1") != 0) GTEST_SKIP() << "no liggghts";
+  const fs::path dir =
+      fs::temp_directory_path() / ("drumsim_compare_liggghts_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  ASSERT_EQ(run("compare " + std::string(DRUMSIM_SOURCE_DIR) +
+                "/scenes/small_drum.toml --backends dem,liggghts --out " + dir.string() +
+                " --set simulation.duration=0.05 --set simulation.settle=0.05"),
+            0);
+  const json r = json::parse(read(dir / "compare.json"));
+  for (const json& c : r["checks"]) {
+    EXPECT_TRUE(c["backends"]["liggghts"].value("not_run", false)) << c.dump();
+    EXPECT_FALSE(c["backends"]["dem"].contains("error")) << c.dump();
+  }
+  const std::string md = read(dir / "compare.md");
+  EXPECT_NE(md.find("- liggghts checks not run: the checks step one or two tablets"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("needs a work directory"), std::string::npos) << md;
+  fs::remove_all(dir);
+}
+
 TEST(CompareCli, UnknownBackendIsAnInputError) {
   EXPECT_EQ(run("compare " + std::string(DRUMSIM_SOURCE_DIR) +
                 "/scenes/small_drum.toml --backends dem,nosuch --out /tmp/unused_drumsim"),
