@@ -39,6 +39,9 @@ class Backend {
  public:
   virtual ~Backend() = default;
   virtual std::string_view name() const = 0;
+  // Refuses (InputError) settings this backend cannot run with `model` (its dt, size): the check
+  // init() makes first, for callers that run several backends and want all checked up front.
+  virtual void check_settings(const Model&) const {}
   // Takes the model and the initial state; called once before stepping.
   virtual void init(const Model& model, const State& initial) = 0;
   // Advances `state` by n_steps of model.dt, writing positions, velocities, angular velocities,

@@ -113,7 +113,10 @@ Command add_compare_command(CLI::App& app) {
                                " + " + std::to_string(a->seeds - 1) +
                                " passes the largest seed, 9223372036854775807");
             const std::string out = a->out.empty() ? "runs/compare-" + base.name : a->out;
+            std::error_code ec;
+            const bool created = !std::filesystem::exists(out, ec) && !ec;
             ensure_output_dir(out);
+            UndoNewDirectory undo(out, created);  // until the runs begin
             std::signal(SIGINT, on_compare_signal);
             std::signal(SIGTERM, on_compare_signal);
             if (!base.tablets.initial.empty() && a->seeds > 1 && !a->quiet)
@@ -144,6 +147,14 @@ Command add_compare_command(CLI::App& app) {
               } catch (const Interrupted&) {
                 break;  // while settling: the report covers the runs that finished
               }
+              // Every backend's settings before the first run (a Bullet step it refuses used to
+              // fail after the DEM runs, exit 1): exit 2, nothing run.
+              if (k == 0) {
+                BackendOptions bopt;
+                bopt.bullet = scene.bullet;
+                for (const std::string& b : backends) make_backend(b, bopt)->check_settings(p.model);
+              }
+              undo.disarm();
               for (const std::string& b : backends) {
                 if (g_stop.load()) break;
                 compare::RunRecord rec;
@@ -188,6 +199,7 @@ Command add_compare_command(CLI::App& app) {
               in.checks.clear();
             }
 
+            undo.disarm();  // (interrupted while settling seed 0: the report of no runs)
             compare::write_report(out, compare::build_report(in));
             if (!a->quiet)
               std::fprintf(stderr, "drumsim: wrote %s/compare.md, compare.csv, compare.json\n",

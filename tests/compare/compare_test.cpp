@@ -144,32 +144,22 @@ TEST(CompareCli, SmallSceneWritesEveryFileAndField) {
   fs::remove_all(dir);
 }
 
-// A Bullet step of 1e-12 s: the bullet run's setup refuses it (its directory is removed) and
-// the bounce checks, which step Bullet at its own dt, refuse the 10^11 steps they would take
-// (they used to run them: compare hung after its runs). The DEM run and checks are kept.
-TEST(CompareCli, ABackendThatRefusesItsSettingsIsReportedNotRun) {
+// A Bullet step of 1e-12 s (or of 1 s) is refused before any run, as `run` refuses it: it used
+// to fail after the DEM runs (exit 1), and then the bounce checks, which step Bullet at its own
+// dt, ran 2.3e11 steps (compare hung). Exit 2, nothing left behind.
+TEST(CompareCli, ABackendThatRefusesItsSettingsStopsCompareFirst) {
   const fs::path dir =
       fs::temp_directory_path() / ("drumsim_compare_refused_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  EXPECT_EQ(run("compare " + std::string(DRUMSIM_SOURCE_DIR) +
-                "/scenes/small_drum.toml --backends dem,bullet --out " + dir.string() +
-                " --set simulation.duration=0.05 --set simulation.settle=0.05"
-                " --set backend.bullet.dt=1e-12"),
-            1);
-  const json r = json::parse(read(dir / "compare.json"));
-  ASSERT_EQ(r["runs"].size(), 2u);
-  for (const json& run : r["runs"]) {
-    const bool dem = run["backend"] == "dem";
-    EXPECT_EQ(run["ok"].get<bool>(), dem) << run.dump();
-    EXPECT_EQ(run["dir_kept"].get<bool>(), dem) << run.dump();
-    EXPECT_EQ(fs::exists(dir / run["dir"].get<std::string>()), dem) << run.dump();
+  for (const char* dt : {"1e-12", "1"}) {
+    fs::remove_all(dir);
+    EXPECT_EQ(run("compare " + std::string(DRUMSIM_SOURCE_DIR) +
+                  "/scenes/small_drum.toml --backends dem,bullet --out " + dir.string() +
+                  " --set simulation.duration=0.05 --set simulation.settle=0.05"
+                  " --set backend.bullet.dt=" + dt),
+              2)
+        << dt;
+    EXPECT_FALSE(fs::exists(dir)) << dt;
   }
-  const std::string md = read(dir / "compare.md");
-  EXPECT_NE(md.find("bullet/seed0 (not kept)"), std::string::npos) << md;
-  EXPECT_NE(md.find("bullet checks failed: the bounce check needs 2.31e+11 steps of 1e-12 s"),
-            std::string::npos)
-      << md;
-  fs::remove_all(dir);
 }
 
 // LIGGGHTS runs in compare like the others, but the bounce checks (one or two tablets stepped

@@ -52,7 +52,7 @@ class BulletBackend final : public Backend {
   // (docs/bullet.md: at 1/240 s the bed of 4 mm tablets turns to mush), and one so short that
   // a step of the run takes more than kMaxStepsPerStep of them (1e-12 s would run for days).
   static constexpr double kMaxStepsPerStep = 1e4;
-  void check_settings(const Model& model) const {
+  void check_settings(const Model& model) const override {
     const double g = norm(model.gravity);
     const double v = model.drum_enabled ? std::sqrt(4 * g * model.drum_radius) +
                                               std::abs(model.omega) * model.drum_radius
