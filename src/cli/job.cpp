@@ -125,10 +125,26 @@ LiggghtsOptions liggghts_options(const Scene& scene, const Model& model, const J
     throw InputError("--liggghts-walls: expected primitive or mesh, got '" + o.liggghts_walls +
                      "'");
   l.total_steps = std::max<std::int64_t>(1, std::llround(scene.simulation.duration / model.dt));
+  std::int64_t finest = 0;  // the shortest interval, in steps
   for (const RunObserver* obs : observers)
-    if (obs->interval() > 0)
-      l.frame_every = std::gcd(l.frame_every,
-                               std::max<std::int64_t>(1, std::llround(obs->interval() / model.dt)));
+    if (obs->interval() > 0) {
+      const std::int64_t steps = std::max<std::int64_t>(1, std::llround(obs->interval() / model.dt));
+      l.frame_every = std::gcd(l.frame_every, steps);
+      finest = finest ? std::min(finest, steps) : steps;
+    }
+  // Intervals that are not multiples of one another in steps make the deck dump far more often
+  // than any output samples (22 and 553 steps: every step, ~11,000 files per simulated second).
+  if (finest > 0 && l.frame_every < finest) {  // (also with --quiet)
+    const double frames = static_cast<double>(l.total_steps) / static_cast<double>(l.frame_every);
+    std::fprintf(stderr,
+                 "drumsim: warning: the LIGGGHTS deck dumps every %lld steps, not every %lld (the "
+                 "outputs' intervals are not multiples of %lld steps of %.4g s): %.0f dump files. "
+                 "Make output.trajectory_interval (and frame/checkpoint intervals) multiples of "
+                 "%.6g s\n",
+                 static_cast<long long>(l.frame_every), static_cast<long long>(finest),
+                 static_cast<long long>(finest), model.dt, frames,
+                 static_cast<double>(finest) * model.dt);
+  }
   return l;
 }
 

@@ -318,6 +318,24 @@ TEST(Cli, AnUnwritableStandardOutputIsAnError) {
   EXPECT_NE(read_file(err).find("cannot write the output"), std::string::npos) << read_file(err);
 }
 
+// The LIGGGHTS deck dumps at the greatest common divisor of the outputs' intervals in steps;
+// on the small scene 0.002 s and 0.05 s are 22 and 553 steps, so it would dump every step:
+// a warning says so and what to set. With the trajectory off there is one interval, no warning.
+TEST(Cli, ALiggghtsDeckThatDumpsEveryStepIsWarnedAbout) {
+  const fs::path d = scratch("dump_every");
+  const std::string run = "run " + std::string(DRUMSIM_SOURCE_DIR) +
+                          "/scenes/small_drum.toml -q --backend liggghts --export-only --set "
+                          "simulation.settle=0.05 --set simulation.duration=0.1 --out ";
+  const Result every = drumsim(run + (d / "every").string());
+  EXPECT_EQ(every.code, 0) << every.output;
+  EXPECT_NE(every.output.find("warning: the LIGGGHTS deck dumps every 1 steps, not every 22"),
+            std::string::npos)
+      << every.output;
+  const Result one = drumsim(run + (d / "one").string() + " --set output.trajectory_interval=0");
+  EXPECT_EQ(one.code, 0) << one.output;
+  EXPECT_EQ(one.output.find("warning"), std::string::npos) << one.output;
+}
+
 TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
   const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
                            "/scenes/yamane1995.toml --set drum.diameter=3.0 --set drum.length=3.0 "
