@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <numeric>
 #include <random>
 #include <string>
@@ -10,6 +12,9 @@
 
 namespace drumsim {
 namespace {
+
+// Lattice sites the random fill may scan (a few seconds' work; see make_random_fill).
+constexpr double kMaxFillSites = 2e8;
 
 struct Rng {
   std::mt19937_64 gen;
@@ -52,10 +57,31 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
     lo[0] = lo[2] = -0.5 * side; hi[0] = hi[2] = 0.5 * side;
     lo[1] = margin; hi[1] = margin + side;
   }
+  // The scan visits every lattice site of the box: a 10 m drum of 4 mm tablets has ~10^10
+  // (it ran out of memory, holding them all, after minutes of ignoring Ctrl-C).
+  double box_sites = 1;
+  for (int d = 0; d < 3; ++d) box_sites *= (hi[d] - lo[d]) / a + 2;
+  if (!(box_sites <= kMaxFillSites)) {
+    char buf[300];
+    std::snprintf(buf, sizeof buf,
+                  "drum: the random fill would scan %.2g lattice sites of %.3g m (a box "
+                  "%.3g x %.3g x %.3g m; at most %.0e): give tablets.initial, or a smaller "
+                  "drum or larger tablets",
+                  box_sites, a, hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], kMaxFillSites);
+    throw InputError(where_given(scene, {"drum.diameter", "drum.length", "tablets.diameter"}) +
+                     buf);
+  }
   double offset[3];
   for (double& o : offset) o = a * rng.uniform();
+  // Lowest sites first (along gravity), ties in random order: the `count` lowest are kept in a
+  // max-heap as the scan finds them (memory for count sites, not for all of them); the keys
+  // take one random number per site in scan order, as when they were all kept and sorted.
   struct Site { double x, y, z, key; };
+  const auto higher = [](const Site& p, const Site& q) { return p.key < q.key; };
   std::vector<Site> sites;
+  sites.reserve(static_cast<std::size_t>(count));
+  std::int64_t found = 0;
+  const Vec3 g = norm(scene.world.gravity) > 0 ? normalized(scene.world.gravity) : Vec3{0, -1, 0};
   const double rd_in = 0.5 * scene.drum.diameter - margin;
   const double hl_in = 0.5 * scene.drum.length - margin;
   for (double z = lo[2] + offset[2] - a; z <= hi[2]; z += a)
@@ -69,23 +95,30 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
         bool clear = true;  // and on the tablets' side of every plane (normals are unit)
         for (const PlaneDef& p : scene.planes)
           clear = clear && dot(Vec3{x, y, z} - p.point, p.normal) >= margin;
-        if (clear) sites.push_back({x, y, z, 0});
+        if (!clear) continue;
+        ++found;
+        const Site site{x, y, z, dot(Vec3{x, y, z}, g) * -1.0 + 1e-9 * a * rng.uniform()};
+        if (static_cast<int>(sites.size()) < count) {
+          sites.push_back(site);
+          std::push_heap(sites.begin(), sites.end(), higher);
+        } else if (count > 0 && site.key < sites.front().key) {
+          std::pop_heap(sites.begin(), sites.end(), higher);
+          sites.back() = site;
+          std::push_heap(sites.begin(), sites.end(), higher);
+        }
       }
-  if (static_cast<int>(sites.size()) < count)
+  if (found < count)
     throw InputError(
         "tablets: " + std::to_string(count) + " tablets do not fit " +
         (scene.drum.enabled
-             ? "into the drum (" + std::to_string(sites.size()) +
+             ? "into the drum (" + std::to_string(found) +
                    " places at the fill spacing, inside the drum and its planes); lower "
                    "tablets.count or tablets.fill"
-             : "on the tablets' side of the planes (" + std::to_string(sites.size()) +
+             : "on the tablets' side of the planes (" + std::to_string(found) +
                    " places in the fill cube above the origin that the count sizes); move the "
                    "planes or give tablets.initial"));
 
-  // Lowest sites first (along gravity), ties in random order.
-  const Vec3 g = norm(scene.world.gravity) > 0 ? normalized(scene.world.gravity) : Vec3{0, -1, 0};
-  for (Site& s : sites) s.key = dot(Vec3{s.x, s.y, s.z}, g) * -1.0 + 1e-9 * a * rng.uniform();
-  std::sort(sites.begin(), sites.end(), [](const Site& p, const Site& q) { return p.key < q.key; });
+  std::sort(sites.begin(), sites.end(), higher);
 
   TabletSet t;
   t.id.resize(count);

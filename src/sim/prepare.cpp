@@ -101,7 +101,7 @@ Prepared prepare(const Scene& scene, const SettleProgress& progress) {
     tablets = make_random_fill(scene, static_cast<int>(count), scene.simulation.seed);
   } catch (const InputError& e) {  // these name keys: say where the count was given
     const std::string where = where_given(scene, {"tablets.count", "tablets.fill"});
-    if (where.empty()) throw;
+    if (where.empty() || std::string(e.what()).rfind("tablets", 0) != 0) throw;
     throw InputError(where + e.what());
   }
   double v_max = 0;

@@ -344,6 +344,26 @@ TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
   EXPECT_NE(r.output.find("MiB"), std::string::npos) << r.output;
 }
 
+// A big drum with few tablets: the fill scanned (and kept) every lattice site of the drum, 16 GB
+// for a 10 m drum before bad_alloc. It keeps only the lowest sites now (a 2 m drum: ~1 s,
+// ~0.1 GB; it took 40 s), and a scan past 2e8 sites is refused up front, naming the drum.
+TEST(Cli, ABigDrumWithFewTabletsIsFilledOrRefusedQuickly) {
+  const fs::path d = scratch("big_drum");
+  const std::string run = "run " + std::string(DRUMSIM_SOURCE_DIR) +
+                          "/scenes/small_drum.toml -q --set tablets.count=10 --set "
+                          "simulation.settle=0.01 --set simulation.duration=0.01 ";
+  const Result two = drumsim(run + "--set drum.diameter=2 --set drum.length=2 --out " +
+                             (d / "two").string());
+  EXPECT_EQ(two.code, 0) << two.output;
+  const Result ten = drumsim(run + "--set drum.diameter=10 --set drum.length=10 --out " +
+                             (d / "ten").string());
+  EXPECT_EQ(ten.code, 2) << ten.output;
+  EXPECT_NE(ten.output.find("command line (--set drum.diameter): drum: the random fill would "
+                            "scan 1.2e+10 lattice sites"),
+            std::string::npos)
+      << ten.output;
+}
+
 TEST(Cli, BadOptionExitsTwo) {
   EXPECT_EQ(drumsim("run").code, 2);
   EXPECT_EQ(drumsim("run x.toml --threads 0").code, 2);
