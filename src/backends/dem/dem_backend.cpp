@@ -215,12 +215,6 @@ struct alignas(kLinePairBytes) PhaseTimes {
   double rebuild = 0, cross = 0, wait_cross = 0, sweep = 0, wait_step = 0;
 };
 
-// A spring that is not touching restarts from zero; most are zero already, and reading them is
-// cheaper than writing them (no dirty lines to write back).
-inline void clear_spring(double* h) {
-  if (h[0] != 0 || h[1] != 0 || h[2] != 0) h[0] = h[1] = h[2] = 0;
-}
-
 inline double seconds_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
@@ -684,7 +678,7 @@ class DemBackend final : public Backend {
     double* hist = cross >= 0 ? &cross_hist_[3 * static_cast<std::size_t>(cross)]
                               : neighbors_.history(k);
     if (dist2 >= cut * cut) {
-      clear_spring(hist);
+      hist[0] = hist[1] = hist[2] = 0;
       return false;
     }
     const int e = b.m++;
@@ -1003,7 +997,7 @@ class DemBackend final : public Backend {
                     const Vec3& n, const Vec3& vw, Vec3& f, Vec3& t, double& worst) {
     double* hist = &wall_history_[3 * (static_cast<std::size_t>(i) * n_walls_ + slot)];
     if (delta <= 0) {
-      clear_spring(hist);
+      hist[0] = hist[1] = hist[2] = 0;
       return;
     }
     const double ri = model.radius[i];
@@ -1030,7 +1024,7 @@ class DemBackend final : public Backend {
       const double inner = model.drum_radius - ri;
       if (inner > 0 && rho2 < inner * inner * (1 - 1e-9)) {
         double* hist = &wall_history_[3 * (static_cast<std::size_t>(i) * n_walls_ + kCylinder)];
-        clear_spring(hist);
+        hist[0] = hist[1] = hist[2] = 0;
       } else if (rho2 > 0) {
         const double rho = std::sqrt(rho2);
         const Vec3 nrm{x.x / rho, x.y / rho, 0.0};
