@@ -212,7 +212,12 @@ Command add_sweep_command(CLI::App& app) {
                                [&](const auto& s) { return s.first == b; }))
                 selected.push_back(k);
             }
-            if (selected.empty()) throw InputError(a->study + ": no runs left on this machine");
+            if (selected.empty())
+              throw InputError(a->study + (skipped.empty()
+                                               ? ": no runs selected (the series' backends and "
+                                                 "--backend leave none)"
+                                               : ": no runs left on this machine (backends "
+                                                 "skipped above)"));
 
             const std::string out = a->out.empty() ? "runs/studies/" + study.name : a->out;
             if (a->list) {

@@ -285,14 +285,20 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
     if (std::find(st.backends.begin(), st.backends.begin() + k, st.backends[k]) !=
         st.backends.begin() + k)
       r.fail(backends_node, "study.backends", "backend '" + st.backends[k] + "' given twice");
+  for (const std::string& b : st.backends)
+    if (std::find(known_backends().begin(), known_backends().end(), b) == known_backends().end())
+      r.fail(backends_node, "study.backends",
+             "unknown backend '" + b + "' (known: dem, bullet, liggghts)");
+  // --backend picks some of the study's backends (it used to replace them, running ones the
+  // study does not have).
+  const std::vector<std::string> study_backends = st.backends;
+  std::string listed;
+  for (const std::string& b : study_backends) listed += (listed.empty() ? "" : ", ") + b;
+  for (const std::string& b : backends)
+    if (std::find(study_backends.begin(), study_backends.end(), b) == study_backends.end())
+      throw InputError("--backend " + b + ": not one of the study's backends (" + listed +
+                       "); add it to study.backends, or --set study.backends=[...]");
   if (!backends.empty()) st.backends = backends;
-  for (const std::string& b : st.backends) {
-    if (std::find(known_backends().begin(), known_backends().end(), b) != known_backends().end())
-      continue;
-    if (!backends.empty())
-      throw InputError("--backend " + b + ": unknown backend (known: dem, bullet, liggghts)");
-    r.fail(backends_node, "study.backends", "unknown backend '" + b + "' (known: dem, bullet, liggghts)");
-  }
   if (const toml::node* n = r.get(*meta, "study", "seeds")) {
     const toml::array* a = n->as_array();
     if (!a || a->empty()) r.fail(n, "study.seeds", "expected a non-empty array of integers >= 0");
@@ -343,9 +349,14 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
     s.backends = r.strings(t, p, "backends", false);
     if (t.get("backends") && s.backends.empty())
       r.fail(t.get("backends"), p + ".backends", "expected a non-empty array of backend names");
-    for (const std::string& b : s.backends)
+    for (const std::string& b : s.backends) {
       if (std::find(known_backends().begin(), known_backends().end(), b) == known_backends().end())
         r.fail(t.get("backends"), p + ".backends", "unknown backend '" + b + "'");
+      // (such a series ran nothing: "no runs left on this machine")
+      if (std::find(study_backends.begin(), study_backends.end(), b) == study_backends.end())
+        r.fail(t.get("backends"), p + ".backends",
+               "backend '" + b + "' is not one of study.backends (" + listed + ")");
+    }
     if (const toml::table* set = r.table(t, p, "set")) flatten(r, *set, "", p + ".set", s.set);
 
     const toml::node* vn = r.get(t, p, "vary");

@@ -111,6 +111,28 @@ TEST(Study, BackendsAndSeedsMultiplyAndCanBeOverridden) {
   EXPECT_EQ(three.runs[0].dir, "runs/rpm50-count60/dem-seed3");
 }
 
+// --backend picks among the study's backends (it replaced them: a dem study ran bullet), and a
+// series' backends must be the study's (such a series ran nothing, "no runs left").
+TEST(Study, BackendFiltersMustBeTheStudysBackends) {
+  const std::string p = write_study("filters", "backends = [\"dem\"]\n" + std::string(kTwoByTwo));
+  try {
+    load_study(p, {}, {"bullet"});
+    ADD_FAILURE() << "--backend bullet accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--backend bullet: not one of the study's backends (dem)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(load_study(p, {"study.backends=[\"dem\", \"bullet\"]"}, {"bullet"}).runs.size(), 4u);
+  std::string two = kTwoByTwo;
+  two.insert(two.find("name = \"loading\"\n") + 17, "backends = [\"bullet\"]\n");
+  const std::string series = write_study("series_backend", "backends = [\"dem\"]\n" + two);
+  EXPECT_NE(error_of(series).find("series_backend.toml:7: key 'series[0].backends': backend "
+                                  "'bullet' is not one of study.backends (dem)"),
+            std::string::npos)
+      << error_of(series);
+}
+
 TEST(Study, UnknownKeyNamesFileLineAndSuggests) {
   const std::string p = write_study("unknown", "seeds = [1]\nsedes = [2]\n" + std::string(kTwoByTwo));
   EXPECT_NE(error_of(p).find("unknown.toml:4: key 'study.sedes': unknown key (did you mean "
