@@ -170,9 +170,9 @@ Command add_sweep_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "sweep", "Run a study (a grid of cases over a base scene): results.csv and plots");
   auto* study_opt = sub->add_option("study", a->study, "Study file (TOML, docs/study-format.md)");
-  sub->add_option("--plots-only", a->plots_only,
-                  "Only redraw the plots of an existing sweep directory")
-      ->excludes(study_opt);
+  auto* plots_opt = sub->add_option("--plots-only", a->plots_only,
+                                    "Only redraw the plots of an existing sweep directory")
+                        ->excludes(study_opt);
   sub->add_option("--jobs,-j", a->jobs, "Runs at a time (each single-threaded)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
@@ -182,7 +182,8 @@ Command add_sweep_command(CLI::App& app) {
                   "study.backends (repeatable)");
   sub->add_option("--backend", a->backends, "Run only this backend (repeatable)");
   sub->add_flag("--no-plots", a->no_plots, "Do not draw the plots");
-  sub->add_flag("--list", a->list, "List the runs (tablets, steps, estimated work) and exit");
+  sub->add_flag("--list", a->list, "List the runs (tablets, steps, estimated work) and exit")
+      ->excludes(plots_opt);  // (--plots-only ignored it)
   sub->add_flag("--quiet,-q", a->quiet, "No progress or informational output");
   return {sub, [a]() {
             if (!a->plots_only.empty()) {

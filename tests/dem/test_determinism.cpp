@@ -65,6 +65,10 @@ TEST(Determinism, FailureIsTheSameAtOneTwoAndThreeThreads) {
       if (first.empty()) first = e.what();
       EXPECT_EQ(first, e.what()) << threads << " threads";
       EXPECT_NE(std::string(e.what()).find("overlap"), std::string::npos) << e.what();
+      // (a limit below 0.5 % was printed as "0 %")
+      EXPECT_NE(std::string(e.what()).find("(limit contact.max_overlap = 0.01 %)"),
+                std::string::npos)
+          << e.what();
     }
   }
 }

@@ -260,6 +260,10 @@ TEST(Sweep, BadStudyExitsTwoAndWritesNothing) {
             std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(d / "out"));
+  // --list with --plots-only was ignored (it redrew); they exclude each other.
+  const Result both = drumsim("sweep --plots-only " + d.string() + " --list");
+  EXPECT_EQ(both.code, 2) << both.output;
+  EXPECT_NE(both.output.find("--plots-only excludes --list"), std::string::npos) << both.output;
 }
 
 }  // namespace

@@ -87,8 +87,8 @@ class BulletBackend final : public Backend {
             : "tablet " + std::to_string(s.id[r.tablet_i]) + " and a wall";
     char buf[512];
     std::snprintf(buf, sizeof buf,
-                  "bullet: unstable near t = %.6f s: %s overlap by %.0f %% of the radius (limit "
-                  "contact.max_overlap = %.0f %%). Try backend.bullet.dt = %.3g s.",
+                  "bullet: unstable near t = %.6f s: %s overlap by %.3g %% of the radius (limit "
+                  "contact.max_overlap = %.3g %%). Try backend.bullet.dt = %.3g s.",
                   t0_ + world_->time(), who.c_str(), 100 * r.ratio, 100 * model.max_overlap,
                   0.5 * def_.dt);
     throw RunError(buf);

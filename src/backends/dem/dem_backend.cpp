@@ -1056,8 +1056,8 @@ class DemBackend final : public Backend {
                                              std::to_string(s.id[f.j])
                                        : "tablet " + std::to_string(s.id[f.i]) + " and a wall";
       std::snprintf(buf, sizeof buf,
-                    "unstable at step %lld (t = %.6f s): %s overlap by %.0f %% of the radius "
-                    "(limit contact.max_overlap = %.0f %%). Try simulation.dt = %.3g s.",
+                    "unstable at step %lld (t = %.6f s): %s overlap by %.3g %% of the radius "
+                    "(limit contact.max_overlap = %.3g %%). Try simulation.dt = %.3g s.",
                     static_cast<long long>(s.step), s.time, who.c_str(), 100 * f.value,
                     100 * model.max_overlap, dt_hint);
     } else {

@@ -190,7 +190,7 @@ class LiggghtsBackend final : public Backend {
                                              std::to_string(s.id[o.j])
                                        : "tablet " + std::to_string(s.id[o.i]) + " and a wall";
       char buf[160];
-      std::snprintf(buf, sizeof buf, " overlap by %.0f %% of the radius (limit %.0f %%)",
+      std::snprintf(buf, sizeof buf, " overlap by %.3g %% of the radius (limit %.3g %%)",
                     100 * o.ratio, 100 * model.max_overlap);
       fail(s, target, who + buf);
     }
