@@ -290,9 +290,10 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
 
   if (stats.interrupted) {
     // A checkpoint keeps the partial outputs for the resume; without one they are dropped.
-    if (checkpointable) checkpoint.write(model, state);
-    if (checkpointable)
+    if (checkpointable) {
+      checkpoint.write(model, state);
       for (RunObserver* ob : observers.list()) ob->suspend();
+    }
     nlohmann::json partial;
     partial["interrupted"] = true;
     partial["checkpoint"] = checkpointable;

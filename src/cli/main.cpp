@@ -45,9 +45,10 @@ int main(int argc, char** argv) {
     try {
       const int code = action();
       // Output to a full disk or a closed pipe (schema > /dev/full) used to exit 0.
+      errno = 0;
       if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
         std::fprintf(stderr, "drumsim: error: cannot write the output: %s\n",
-                     std::strerror(errno));
+                     errno ? std::strerror(errno) : "write error");
         return kExitRuntime;
       }
       return code;
