@@ -210,7 +210,8 @@ int run_render(const RenderArgs& a) {
       replay.feed(f);
       // Nearest; a tie (also when T is so far off that the differences round alike) goes to
       // the frame on T's side, so a T past the run gives the last frame, not the first.
-      const double d = best ? std::abs(f.t - a.time) : 0, d_best = best ? std::abs(best->t - a.time) : 0;
+      const double d = best ? std::abs(f.t - a.time) : 0;
+      const double d_best = best ? std::abs(best->t - a.time) : 0;
       if (!best || std::isnan(a.time) || d < d_best ||
           (d == d_best && (f.t - best->t) * (a.time - best->t) > 0)) {
         best = f;

@@ -294,10 +294,14 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
   const std::vector<std::string> study_backends = st.backends;
   std::string listed;
   for (const std::string& b : study_backends) listed += (listed.empty() ? "" : ", ") + b;
-  for (const std::string& b : backends)
+  for (std::size_t k = 0; k < backends.size(); ++k) {
+    const std::string& b = backends[k];
     if (std::find(study_backends.begin(), study_backends.end(), b) == study_backends.end())
       throw InputError("--backend " + b + ": not one of the study's backends (" + listed +
                        "); add it to study.backends, or --set study.backends=[...]");
+    if (std::find(backends.begin(), backends.begin() + k, b) != backends.begin() + k)
+      throw InputError("--backend " + b + " given twice");  // (two runs in one directory)
+  }
   if (!backends.empty()) st.backends = backends;
   if (const toml::node* n = r.get(*meta, "study", "seeds")) {
     const toml::array* a = n->as_array();

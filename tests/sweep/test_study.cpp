@@ -124,6 +124,12 @@ TEST(Study, BackendFiltersMustBeTheStudysBackends) {
         << e.what();
   }
   EXPECT_EQ(load_study(p, {"study.backends=[\"dem\", \"bullet\"]"}, {"bullet"}).runs.size(), 4u);
+  try {
+    load_study(p, {}, {"dem", "dem"});
+    ADD_FAILURE() << "--backend dem twice accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--backend dem given twice"), std::string::npos);
+  }
   std::string two = kTwoByTwo;
   two.insert(two.find("name = \"loading\"\n") + 17, "backends = [\"bullet\"]\n");
   const std::string series = write_study("series_backend", "backends = [\"dem\"]\n" + two);
