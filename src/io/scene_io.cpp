@@ -60,7 +60,8 @@ class TomlReader final : public SchemaVisitor {
     const toml::node* node = find(name);
     if (!node) return;
     const toml::array* arr = node->as_array();
-    if (!arr || !arr->is_array_of_tables())
+    // (an empty array is none: `--set planes=[]` clears the file's planes)
+    if (!arr || (!arr->empty() && !arr->is_array_of_tables()))
       fail(node, name, "must be an array of tables ([[" + std::string(name) + "]])");
     resize(s, arr->size());
     for (std::size_t k = 0; k < arr->size(); ++k) {
@@ -192,6 +193,7 @@ class TomlReader final : public SchemaVisitor {
   }
 
   bool present(const std::string& full) const { return used_.count(full) > 0; }
+  bool overridden(const std::string& full) const { return overridden_.count(full) > 0; }
   // The node of dotted key `full` ("spray.center", "planes[0].normal"), for its line; or null.
   const toml::node* node_at(const std::string& full) const {
     return stack_.front() ? toml::at_path(*stack_.front(), full).node() : nullptr;
@@ -504,8 +506,16 @@ void validate(Scene& s, const TomlReader& r) {
       }
     }
   }
-  if (s.drum.enabled && s.tablets.diameter >= 0.5 * s.drum.diameter)
-    fail("tablets.diameter", "tablets must be smaller than half the drum diameter");
+  if (s.drum.enabled && s.tablets.diameter >= 0.5 * s.drum.diameter) {
+    // Blame the key the command line changed, if it changed one of the two.
+    const bool drum_set = r.overridden("drum.diameter") && !r.overridden("tablets.diameter");
+    char why[160];
+    std::snprintf(why, sizeof why,
+                  "tablets must be smaller than half the drum diameter (tablets.diameter = %g m, "
+                  "drum.diameter = %g m)",
+                  s.tablets.diameter, s.drum.diameter);
+    fail(drum_set ? "drum.diameter" : "tablets.diameter", why);
+  }
   // Settings that leave the analysis nothing (it used to report 0 samples and exit 0).
   char buf[160];
   if (s.analysis.start >= s.simulation.duration) {

@@ -166,6 +166,23 @@ TEST(Scene, ExclusiveTabletKeysTwiceOnTheCommandLineAreAnError) {
   EXPECT_EQ(error_of("", {"tablets.count=10", "tablets.count=20"}), "(no error)");
 }
 
+// `--set planes=[]` clears the file's planes (it was refused as "must be an array of
+// tables"); a too-small drum given with --set blames drum.diameter, not the file's
+// tablets.diameter line.
+TEST(Scene, PlanesCanBeClearedAndTheDrumSizeIsBlamedWhenSet) {
+  const Scene s = parse_scene("[[planes]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n", "p.toml",
+                              {"planes=[]"});
+  EXPECT_TRUE(s.planes.empty());
+  const std::string e = error_of("[tablets]\ndiameter = 0.004\n", {"drum.diameter=0.0041"});
+  EXPECT_NE(e.find("command line (--set drum.diameter): key 'drum.diameter': tablets must be "
+                   "smaller than half the drum diameter (tablets.diameter = 0.004 m, "
+                   "drum.diameter = 0.0041 m)"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(error_of("[tablets]\ndiameter = 0.04\n").find("bad.toml:2: key 'tablets.diameter'"),
+            std::string::npos);
+}
+
 TEST(Scene, BadOverrideNamesTheCommandLine) {
   const std::string e = error_of("", {"drum.rpm=fast"});
   EXPECT_NE(e.find("command line (--set drum.rpm)"), std::string::npos) << e;
