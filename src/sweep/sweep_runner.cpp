@@ -150,8 +150,9 @@ class Sweep {
         found_[i].reset();
         continue;
       }
-      if (!found_[i]->note.empty() && !o_.quiet)
-        std::fprintf(stderr, "drumsim sweep: %s: %s\n", run.dir.c_str(), found_[i]->note.c_str());
+      if (!found_[i]->note.empty())  // a checkpoint dropped: a warning, also with --quiet
+        std::fprintf(stderr, "drumsim sweep: warning: %s: %s\n", run.dir.c_str(),
+                     found_[i]->note.c_str());
       if (found_[i]->kind == Found::kFresh) {
         keys_[i] = packing_key(run.scene);
         ++packings_[keys_[i]].users;

@@ -222,6 +222,23 @@ TEST(Sweep, WithoutMatplotlibSaysSoAndStillWritesResults) {
   EXPECT_EQ(only.code, 1) << only.output;
 }
 
+// A run's checkpoint that cannot be resumed (damaged, or of a changed study) is dropped and the
+// run starts over: that is a warning, also with --quiet (it was silent with -q).
+TEST(Sweep, ADroppedCheckpointIsWarnedAboutEvenQuietly) {
+  const fs::path d = tiny_study("dropped", 0.05);
+  const fs::path run = d / "out" / "runs" / "rpm50-count40" / "dem-seed1";
+  fs::create_directories(run);
+  std::ofstream(run / "checkpoint.bin") << "not a checkpoint";
+  const Result r = drumsim("sweep " + (d / "tiny.toml").string() + " -q --no-plots --out " +
+                           (d / "out").string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("drumsim sweep: warning: runs/rpm50-count40/dem-seed1: checkpoint not "
+                          "usable, starting over"),
+            std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::exists(run / "summary.json"));
+}
+
 // --plots-only on a damaged sweep directory: an input error naming the file, not a traceback
 // from plot_study.py (exit 1).
 TEST(Sweep, PlotsOnlyOnDamagedFilesNamesTheFile) {
