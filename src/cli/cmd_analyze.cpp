@@ -97,9 +97,7 @@ Command add_analyze_command(CLI::App& app) {
           throw InputError("analyze --out " + out + ": that is the run's own directory, whose "
                            "summary.json this would overwrite; leave --out out (" +
                            (parent / "analysis").string() + ") or choose another");
-        const bool created = !fs::exists(out, ec) && !ec;
-        ensure_output_dir(out);
-        UndoNewDirectory undo(out, created);  // an error below leaves no empty directory
+        UndoNewDirectory undo(out);  // an error below leaves no empty directory
 
         CoatingAnalysis engine(scene);
         std::optional<AtomicFile> alpha_file;

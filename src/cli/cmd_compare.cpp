@@ -113,10 +113,7 @@ Command add_compare_command(CLI::App& app) {
                                " + " + std::to_string(a->seeds - 1) +
                                " passes the largest seed, 9223372036854775807");
             const std::string out = a->out.empty() ? "runs/compare-" + base.name : a->out;
-            std::error_code ec;
-            const bool created = !std::filesystem::exists(out, ec) && !ec;
-            ensure_output_dir(out);
-            UndoNewDirectory undo(out, created);  // until the runs begin
+            UndoNewDirectory undo(out);  // until the runs begin
             std::signal(SIGINT, on_compare_signal);
             std::signal(SIGTERM, on_compare_signal);
             if (!base.tablets.initial.empty() && a->seeds > 1 && !a->quiet)
@@ -153,8 +150,8 @@ Command add_compare_command(CLI::App& app) {
                 BackendOptions bopt;
                 bopt.bullet = scene.bullet;
                 for (const std::string& b : backends) make_backend(b, bopt)->check_settings(p.model);
+                undo.disarm();
               }
-              undo.disarm();
               for (const std::string& b : backends) {
                 if (g_stop.load()) break;
                 compare::RunRecord rec;

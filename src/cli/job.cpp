@@ -33,6 +33,13 @@ void ensure_output_dir(const std::string& dir) {
     throw InputError(dir + ": output directory is not writable");
 }
 
+UndoNewDirectory::UndoNewDirectory(std::string dir) : dir_(std::move(dir)) {
+  std::error_code ec;
+  created_ = !std::filesystem::exists(dir_, ec) && !ec;
+  ensure_output_dir(dir_);
+  armed_ = created_;
+}
+
 Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,
                                const std::atomic<bool>* stop) {
   const bool show = progress && !quiet && isatty(STDERR_FILENO);
@@ -200,10 +207,7 @@ void check_job_options(const JobOptions& o) {
 nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOptions& o,
                        const std::vector<std::uint8_t>* resume) {
   check_job_options(o);
-  std::error_code ec;
-  const bool created = !std::filesystem::exists(o.out_dir, ec) && !ec;
-  ensure_output_dir(o.out_dir);
-  UndoNewDirectory undo(o.out_dir, created);
+  UndoNewDirectory undo(o.out_dir);
   const std::string dir = o.out_dir;
   Model model = prepared.model;
   State state = prepared.state;
@@ -212,7 +216,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   auto write_scene_and_packing = [&] {
     undo.disarm();
     if (resume) return;
-    if (!created) remove_earlier_outputs(dir);
+    if (!undo.created()) remove_earlier_outputs(dir);
     write_file_atomic(dir + "/scene.resolved.toml", scene_to_toml(scene));
     write_initial_csv(dir + "/initial.csv", prepared.state, prepared.model);
   };

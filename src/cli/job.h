@@ -15,11 +15,12 @@
 
 namespace drumsim {
 
-// Removes an output directory the command created if its setup fails (exit 2 writes nothing);
-// disarmed once the setup is done. A directory that existed is never touched.
+// Makes a command's output directory (ensure_output_dir: InputError when impossible) and, if it
+// was not there before, removes it again unless disarmed once the setup is done (exit 2 writes
+// nothing). A directory that existed is never touched.
 class UndoNewDirectory {
  public:
-  UndoNewDirectory(std::string dir, bool created) : dir_(std::move(dir)), armed_(created) {}
+  explicit UndoNewDirectory(std::string dir);
   ~UndoNewDirectory() {
     std::error_code ec;
     if (armed_) std::filesystem::remove_all(dir_, ec);
@@ -27,10 +28,11 @@ class UndoNewDirectory {
   UndoNewDirectory(const UndoNewDirectory&) = delete;
   UndoNewDirectory& operator=(const UndoNewDirectory&) = delete;
   void disarm() { armed_ = false; }
+  bool created() const { return created_; }  // the directory did not exist before
 
  private:
   std::string dir_;
-  bool armed_;
+  bool created_ = false, armed_ = false;
 };
 
 struct JobOptions {
