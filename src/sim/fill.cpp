@@ -109,7 +109,8 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
       }
   if (found < count)
     throw InputError(
-        "tablets: " + std::to_string(count) + " tablets do not fit " +
+        where_given(scene, {"tablets.count", "tablets.fill"}) + "tablets: " +
+        std::to_string(count) + " tablets do not fit " +
         (scene.drum.enabled
              ? "into the drum (" + std::to_string(found) +
                    " places at the fill spacing, inside the drum and its planes); lower "

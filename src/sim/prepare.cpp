@@ -89,20 +89,20 @@ Prepared prepare(const Scene& scene, const SettleProgress& progress) {
   TabletSet tablets;
   if (!scene.tablets.initial.empty()) {
     tablets = read_initial_csv(scene.tablets.initial);
-  } else try {
+  } else {
+    // These name keys: say where the count was given (the fill's own errors name theirs).
+    const std::string where = where_given(scene, {"tablets.count", "tablets.fill"});
     const std::int64_t count =
         scene.tablets.count > 0 ? scene.tablets.count : tablets_for_fill(scene);
     if (count < 1)
-      throw InputError("tablets: the fill gives no tablets; raise tablets.fill or set count");
+      throw InputError(where + "tablets: the fill gives no tablets; raise tablets.fill or set "
+                       "count");
     if (count > kMaxTablets)
-      throw InputError("tablets: " + std::to_string(count) + " tablets requested; the limit is " +
-                       std::to_string(kMaxTablets) + " (it would need about " +
-                       std::to_string(count * 600 / (1 << 20)) + " MiB); lower the count/fill");
+      throw InputError(where + "tablets: " + std::to_string(count) +
+                       " tablets requested; the limit is " + std::to_string(kMaxTablets) +
+                       " (it would need about " + std::to_string(count * 600 / (1 << 20)) +
+                       " MiB); lower the count/fill");
     tablets = make_random_fill(scene, static_cast<int>(count), scene.simulation.seed);
-  } catch (const InputError& e) {  // these name keys: say where the count was given
-    const std::string where = where_given(scene, {"tablets.count", "tablets.fill"});
-    if (where.empty() || std::string(e.what()).rfind("tablets", 0) != 0) throw;
-    throw InputError(where + e.what());
   }
   double v_max = 0;
   for (int i = 0; i < tablets.size(); ++i)
