@@ -133,13 +133,13 @@ std::uint64_t state_hash(const State& s) {
   return h;
 }
 
-int tablets_for_fill(const Scene& scene) {
+std::int64_t tablets_for_fill(const Scene& scene) {
   const double r = 0.5 * scene.tablets.diameter;
   const double v_tablet = 4.0 / 3.0 * std::numbers::pi * r * r * r;
   const double rd = 0.5 * scene.drum.diameter;
   const double v_drum = std::numbers::pi * rd * rd * scene.drum.length;
-  return static_cast<int>(
-      std::lround(scene.tablets.fill * v_drum * scene.tablets.packing_fraction / v_tablet));
+  // (64 bits: a 10 m drum of 4 mm tablets holds ~4e9, which overflowed an int into "no tablets")
+  return std::llround(scene.tablets.fill * v_drum * scene.tablets.packing_fraction / v_tablet);
 }
 
 }  // namespace drumsim

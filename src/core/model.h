@@ -102,6 +102,6 @@ State make_state(const TabletSet& tablets);
 std::uint64_t state_hash(const State& s);
 
 // Number of tablets a bulk fill fraction stands for: N = fill V_drum phi / V_tablet.
-int tablets_for_fill(const Scene& scene);
+std::int64_t tablets_for_fill(const Scene& scene);
 
 }  // namespace drumsim

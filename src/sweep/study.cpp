@@ -15,6 +15,7 @@
 #include "core/timestep.h"
 #include "io/checkpoint.h"
 #include "io/scene_io.h"
+#include "sim/prepare.h"
 
 namespace drumsim {
 namespace {
@@ -184,9 +185,12 @@ void make_count_explicit(Scene& s) {
     throw InputError("tablets.initial = \"" + s.tablets.initial +
                      "\": cannot open (missing, unreadable or not a file)");
   if (!s.tablets.initial.empty() || s.tablets.count > 0) return;
-  const int n = tablets_for_fill(s);
+  const std::int64_t n = tablets_for_fill(s);
   if (n < 1) throw InputError("the fill gives no tablets; raise tablets.fill");
-  s.tablets.count = n;
+  if (n > kMaxTablets)
+    throw InputError("the fill gives " + std::to_string(n) + " tablets, more than " +
+                     std::to_string(kMaxTablets) + "; lower tablets.fill");
+  s.tablets.count = static_cast<int>(n);
   s.tablets.fill = TabletsDef{}.fill;
 }
 

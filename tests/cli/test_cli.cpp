@@ -342,6 +342,13 @@ TEST(Cli, HugeCountIsRefusedWithTheMemoryItNeeds) {
                            "--out /tmp/drumsim_cli_huge");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("MiB"), std::string::npos) << r.output;
+  // A fill of ~4e9 tablets overflowed an int and read "the fill gives no tablets".
+  const Result huge = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
+                              "/scenes/small_drum.toml --set drum.diameter=10 --set "
+                              "drum.length=10 --out /tmp/drumsim_cli_huge");
+  EXPECT_EQ(huge.code, 2) << huge.output;
+  EXPECT_NE(huge.output.find("tablets: 4218750000 tablets requested"), std::string::npos)
+      << huge.output;
 }
 
 // A big drum with few tablets: the fill scanned (and kept) every lattice site of the drum, 16 GB
