@@ -208,6 +208,7 @@ struct alignas(kLinePairBytes) ThreadFlags {
   double max_overlap = 0;
   bool rebuild = false;
   double busy = 0;  // seconds spent on pairs and tablets since the last partition (not waiting)
+  double build_busy = 0;  // seconds in the last build's per-row phases (not waiting)
 };
 
 // One thread's wall time per phase over the backend's life (DRUMSIM_DEM_PROFILE=1 prints it).
@@ -447,11 +448,13 @@ class DemBackend final : public Backend {
     // its rows of the last split (tablets move little between builds), so they start out in its
     // core's cache. An equal split when there is none.
     const auto [first, last] = build_rows(tid, threads);
+    double busy_from = seconds_now(), busy = 0;
     const auto arrays = per_tablet_arrays();
     for (std::size_t a = 0; a < arrays.size(); ++a)
       permute_rows(*arrays[a].values, arrays[a].width, scratch_double_[a], first, last);
     permute_rows(w_.id, 1, scratch_int_[0], first, last);
     permute_rows(order_, 1, scratch_int_[1], first, last);
+    busy += seconds_now() - busy_from;
     barrier_.wait(tid);
     if (tid == 0) {
       for (std::size_t a = 0; a < arrays.size(); ++a) arrays[a].values->swap(scratch_double_[a]);
@@ -460,32 +463,116 @@ class DemBackend final : public Backend {
       neighbors_.build_begin(n, w_.pos.data(), m_.r_max, skin_, threads, true);
     }
     barrier_.wait(tid);
+    busy_from = seconds_now();
     update_wall_coefficients(first, last);  // read only after the last barrier below
     neighbors_.build_search(tid, first, last, w_.pos.data(), m_.radius.data());
+    busy += seconds_now() - busy_from;
     barrier_.wait(tid);
     if (tid == 0) {
       neighbors_.build_assemble(n);
       grow_pair_buffers();
     }
     barrier_.wait(tid);
+    busy_from = seconds_now();
     neighbors_.build_fill(tid, first, last, new_order_.data());
     neighbors_.build_finish(first, last, w_.pos.data());
+    busy += seconds_now() - busy_from;
+    if (tid < static_cast<int>(flags_.size())) flags_[tid].build_busy = busy;
     barrier_.wait(tid);
     const auto [pair_first, pair_last] = chunk(neighbors_.pair_count(), tid, threads);
     set_pair_coefficients(m_, pair_first, pair_last);
     // After thread 0's coefficients: with alike tablets the one record is thread 0's, and the
     // batches copy it.
-    if (tid == 0) partition(threads);
+    if (tid == 0) {
+      plan_build_split(threads);
+      partition(threads);
+    }
     barrier_.wait(tid);
   }
 
-  // Thread tid's rows in a build: its share of the last split when that split is for this many
-  // threads, else chunk(). Read by all threads before thread 0's partition() changes part_ (the
-  // build's barriers order them).
+  // Thread tid's rows in a build: its share of the build split (plan_build_split) or else of
+  // the last sweep split, when that split is for this many threads; else chunk(). Read by all
+  // threads before thread 0 changes them (the build's barriers order them).
   std::pair<int, int> build_rows(int tid, int threads) const {
-    if (static_cast<int>(part_.size()) == threads + 1 && part_[threads] == m_.n)
-      return {part_[tid], part_[tid + 1]};
+    for (const std::vector<int>* split : {&build_part_, &part_})
+      if (static_cast<int>(split->size()) == threads + 1 && split->back() == m_.n)
+        return {(*split)[tid], (*split)[tid + 1]};
     return chunk(m_.n, tid, threads);
+  }
+
+  // The rows each thread moves, searches and fills at the next build (called by thread 0 at the
+  // end of a build). Close to the sweep's split, so the rows start out in the thread's cache, but
+  // balanced for the build's own work: the sweep split gives thread t + 1 fewer rows for the
+  // cross pairs it computes, and with it thread 1 waited 9-20k TSC cycles per build after the
+  // search (2026-12-16; 3-8k with this split). Shares follow the speed each thread showed in
+  // this build (work over busy time), smoothed like the sweep's.
+  void plan_build_split(int threads) {
+    if (threads < 2) {
+      build_part_.clear();
+      return;
+    }
+    // A row's build work: its stencil scan (~10 pairs' worth) and its pairs.
+    auto work_before = [&](int i) {
+      return 10.0 * i + (i > 0 ? neighbors_.pair_end(i - 1) : 0);
+    };
+    // Whether this build ran on build_part_ (build_rows' first choice).
+    const bool used =
+        static_cast<int>(build_part_.size()) == threads + 1 && build_part_.back() == m_.n;
+    if (static_cast<int>(build_share_.size()) != threads)
+      build_share_.assign(threads, 1.0 / threads);
+    if (used)
+      update_shares(build_share_, build_part_, work_before,
+                    [&](int r) { return flags_[r].build_busy; });
+    split_by_share(build_share_, work_before, build_part_);
+  }
+
+  // share[r] <- half its old value, half thread r's measured speed (work of rows [part[r],
+  // part[r + 1]) over its busy time) relative to the others'; clamped and normalised.
+  template <class WorkBefore, class Busy>
+  void update_shares(std::vector<double>& share, const std::vector<int>& part,
+                     WorkBefore work_before, Busy busy) {
+    const int threads = static_cast<int>(share.size());
+    std::vector<double>& speed = scratch_speed_;
+    speed.assign(threads, 0.0);
+    double sum = 0;
+    for (int r = 0; r < threads; ++r) {
+      const double work = work_before(part[r + 1]) - work_before(part[r]);
+      if (!(busy(r) > 0 && work > 0)) return;  // not measured: keep the shares
+      speed[r] = work / busy(r);
+      sum += speed[r];
+    }
+    for (int r = 0; r < threads; ++r)
+      share[r] = std::clamp(0.5 * share[r] + 0.5 * speed[r] / sum, 0.1 / threads, 1.0);
+    double total_share = 0;
+    for (double x : share) total_share += x;
+    for (double& x : share) x /= total_share;
+  }
+
+  // part = the split of rows [0, n) where thread t starts at the first row whose work up to and
+  // including it reaches the shares of threads 0..t-1 (binary search: work_before ascends).
+  template <class WorkBefore>
+  void split_by_share(const std::vector<double>& share, WorkBefore work_before,
+                      std::vector<int>& part) const {
+    const int n = m_.n, threads = static_cast<int>(share.size());
+    part.assign(threads + 1, n);
+    part[0] = 0;
+    const double total = work_before(n);
+    double bound = 0;
+    for (int t = 1; t < threads; ++t) {
+      bound += total * share[t - 1];
+      // The smallest i >= the last thread's row with work_before(i + 1) >= bound (or n): a row
+      // heavier than a share leaves the thread before it empty, as a scan would.
+      int lo = std::max(0, part[t - 1] - 1), hi = n;
+      while (lo < hi) {
+        const int mid = lo + (hi - lo) / 2;
+        if (work_before(mid + 1) >= bound) {
+          hi = mid;
+        } else {
+          lo = mid + 1;
+        }
+      }
+      part[t] = std::min(n, lo + 1);
+    }
   }
 
   // Rows [first, last) of v (n x width) reordered into out: row k is old row new_order_[k].
@@ -916,46 +1003,10 @@ class DemBackend final : public Backend {
       share_.assign(threads, 1.0 / threads);
     } else if (static_cast<int>(part_.size()) == threads + 1 &&
                static_cast<int>(flags_.size()) == threads) {
-      std::vector<double>& speed = scratch_speed_;
-      speed.assign(threads, 0.0);
-      double sum = 0;
-      bool measured = true;
-      for (int r = 0; r < threads; ++r) {
-        const double work = work_before(part_[r + 1]) - work_before(part_[r]);
-        measured = measured && flags_[r].busy > 0 && work > 0;
-        speed[r] = measured ? work / flags_[r].busy : 0;
-        sum += speed[r];
-      }
-      if (measured) {
-        for (int r = 0; r < threads; ++r)
-          share_[r] = std::clamp(0.5 * share_[r] + 0.5 * speed[r] / sum, 0.1 / threads, 1.0);
-        double total_share = 0;
-        for (double x : share_) total_share += x;
-        for (double& x : share_) x /= total_share;
-      }
+      update_shares(share_, part_, work_before, [&](int r) { return flags_[r].busy; });
     }
     for (ThreadFlags& f : flags_) f.busy = 0;
-    part_.assign(threads + 1, n);
-    part_[0] = 0;
-    // Thread t starts at the first row whose work up to and including it reaches the shares of
-    // threads 0..t-1 (binary search: work_before ascends).
-    const double total = work_before(n);
-    double bound = 0;
-    for (int t = 1; t < threads; ++t) {
-      bound += total * share_[t - 1];
-      // The smallest i >= the last thread's row with work_before(i + 1) >= bound (or n): a row
-      // heavier than a share leaves the thread before it empty, as a scan would.
-      int lo = std::max(0, part_[t - 1] - 1), hi = n;
-      while (lo < hi) {
-        const int mid = lo + (hi - lo) / 2;
-        if (work_before(mid + 1) >= bound) {
-          hi = mid;
-        } else {
-          lo = mid + 1;
-        }
-      }
-      part_[t] = std::min(n, lo + 1);
-    }
+    split_by_share(share_, work_before, part_);
     // Cross pairs: partners ascend in each row, so a row's cross pairs are a suffix of it.
     cross_begin_.assign(threads + 1, 0);
     cross_.clear();
@@ -1091,6 +1142,8 @@ class DemBackend final : public Backend {
   std::int64_t epoch_ = 0;                // step tokens: one per step, never reused
   std::vector<int> part_;                 // thread t sweeps tablets [part_[t], part_[t + 1])
   std::vector<double> share_;             // thread t's share of the work (sums to 1)
+  std::vector<int> build_part_;           // thread t builds rows [build_part_[t], ...[t + 1])
+  std::vector<double> build_share_;       // and its share of the build's work
   std::vector<double> scratch_speed_;
   PageVector<int> cross_;                 // cross pairs (pair indices, increasing), by thread
   std::vector<int> first_cross_row_;      // thread t's first row with a cross pair (or n)
