@@ -83,12 +83,13 @@ void NeighborList::build_search(int t, int first, int last, const double* pos,
   // Pairs within r_i + r_j + skin of thread t's tablets, in cell-scan order; start_[i + 1]
   // holds i's count until build_assemble.
   const int* dims = grid_dims_;
-  PageVector<int>& out = thread_partners_[t].v;
-  out.clear();
+  Partners& mine = thread_partners_[t];
   if (sorted_) {
-    search_sorted(first, last, pos, radius, out);
+    mine.used = search_sorted(first, last, pos, radius, mine.v);
     return;
   }
+  PageVector<int>& out = mine.v;
+  out.clear();
   // Not in cell order: all 27 cells, keeping j > i.
   for (int i = first; i < last; ++i) {
     const std::size_t before = out.size();
@@ -119,10 +120,11 @@ void NeighborList::build_search(int t, int first, int last, const double* pos,
     std::sort(out.begin() + static_cast<std::ptrdiff_t>(before), out.end());  // rows ascend
     start_[i + 1] = static_cast<int>(out.size() - before);
   }
+  mine.used = out.size();
 }
 
-void NeighborList::search_sorted(int first, int last, const double* pos, const double* radius,
-                                 PageVector<int>& out) {
+std::size_t NeighborList::search_sorted(int first, int last, const double* pos,
+                                        const double* radius, PageVector<int>& out) {
   // Tablets numbered in cell order (cell_items_ is the identity) and cells numbered x fastest:
   // the cells x-1, x, x+1 of one (y, z) row hold consecutive tablets. The half stencil is then
   // five runs of tablets: i's own cell after i and cell x+1; row (y+1, z); rows (y-1..y+1, z+1).
@@ -131,30 +133,45 @@ void NeighborList::search_sorted(int first, int last, const double* pos, const d
   const int* dims = grid_dims_;
   const int* cell_start = cell_start_.data();
   const double skin = skin_;
+  // out's size is its capacity here: every candidate is stored and the count advances only for
+  // those within reach, without a branch (about one candidate in seven is kept, a branch on it
+  // mispredicts often).
+  std::size_t used = 0;
   for (int i = first; i < last; ++i) {
-    const std::size_t before = out.size();
+    const std::size_t before = used;
     const double xi = pos[3 * i], yi = pos[3 * i + 1], zi = pos[3 * i + 2];
     const double ri = radius[i];
     const int cx = cell_coord(pos, i, 0), cy = cell_coord(pos, i, 1), cz = cell_coord(pos, i, 2);
     const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, dims[0] - 1);
-    auto scan = [&](int from, int to) {  // tablets [from, to)
-      for (int j = from; j < to; ++j) {
-        const double cut = ri + radius[j] + skin;
-        const double ddx = pos[3 * j] - xi, ddy = pos[3 * j + 1] - yi, ddz = pos[3 * j + 2] - zi;
-        if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) out.push_back(j);
-      }
+    int from[5], to[5], runs = 0;
+    auto run = [&](int a, int b) {
+      from[runs] = a;
+      to[runs++] = b;
     };
     auto row = [&](int y, int z) {  // cells x0..x1 of row (y, z)
       if (y < 0 || y >= dims[1] || z >= dims[2]) return;
       const int c = (z * dims[1] + y) * dims[0];
-      scan(cell_start[c + x0], cell_start[c + x1 + 1]);
+      run(cell_start[c + x0], cell_start[c + x1 + 1]);
     };
     const int own = (cz * dims[1] + cy) * dims[0];
-    scan(i + 1, cell_start[own + x1 + 1]);
+    run(i + 1, cell_start[own + x1 + 1]);
     row(cy + 1, cz);
     for (int dy = -1; dy <= 1; ++dy) row(cy + dy, cz + 1);
-    start_[i + 1] = static_cast<int>(out.size() - before);
+    std::size_t candidates = 0;
+    for (int r = 0; r < runs; ++r) candidates += static_cast<std::size_t>(std::max(0, to[r] - from[r]));
+    if (used + candidates > out.size()) out.resize(std::max(2 * out.size(), used + candidates + 64));
+    int* o = out.data();
+    for (int r = 0; r < runs; ++r) {
+      for (int j = from[r]; j < to[r]; ++j) {
+        const double cut = ri + radius[j] + skin;
+        const double ddx = pos[3 * j] - xi, ddy = pos[3 * j + 1] - yi, ddz = pos[3 * j + 2] - zi;
+        o[used] = j;
+        used += ddx * ddx + ddy * ddy + ddz * ddz < cut * cut;
+      }
+    }
+    start_[i + 1] = static_cast<int>(used - before);
   }
+  return used;
 }
 
 void NeighborList::build_assemble(int n) {
@@ -166,8 +183,9 @@ void NeighborList::build_assemble(int n) {
 
 void NeighborList::build_fill(int t, int first, int last, const int* old_index) {
   if (first == last) return;
-  const PageVector<int>& mine = thread_partners_[t].v;
-  std::copy(mine.begin(), mine.end(), partner_.begin() + start_[first]);
+  const Partners& mine = thread_partners_[t];
+  std::copy(mine.v.begin(), mine.v.begin() + static_cast<std::ptrdiff_t>(mine.used),
+            partner_.begin() + start_[first]);
   for (int i = first; i < last; ++i)
     for (int b = start_[i]; b < start_[i + 1]; ++b) first_[b] = i;
   // Carry history over: find each new pair (i, j) in the old list, in the row of whichever of

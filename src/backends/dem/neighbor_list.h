@@ -78,8 +78,9 @@ class NeighborList {
   PageVector<double> pos_at_build_;  // (n x 3)
 
   // build_search when the tablets are in cell order (sorted_).
-  void search_sorted(int first, int last, const double* pos, const double* radius,
-                     PageVector<int>& out);
+  // Returns how many partners it wrote to out.
+  std::size_t search_sorted(int first, int last, const double* pos, const double* radius,
+                            PageVector<int>& out);
   // Sorts tablets into grid cells (cell_of_, cell_start_, cell_items_, grid_*).
   void bin(int n, const double* pos, double r_max, double skin);
 
@@ -101,7 +102,8 @@ class NeighborList {
   // Per thread during a build, each on its own cache lines: push_back updates the vector's end
   // pointer, and two threads doing that in one line ran the search no faster than one thread.
   struct alignas(kLinePairBytes) Partners {
-    PageVector<int> v;
+    PageVector<int> v;      // the partners of the thread's rows, in row order: v[0, used)
+    std::size_t used = 0;
   };
   std::vector<Partners> thread_partners_;
   bool have_old_ = false, sorted_ = false;
