@@ -196,6 +196,8 @@ constexpr int kBlock = 16;
 constexpr int kFetchAheadRows = 3 * kBlock, kFetchAheadResults = 96;
 // How many cross pairs ahead of its computation thread t + 1 fetches the pair's owner row.
 constexpr int kFetchAheadCross = 16;
+// Rows of its own that thread t + 1 takes back for writing late in its cross-pair phase.
+constexpr int kTakeBackRows = 2 * kBlock;
 
 // Sweep modes: forces only (init), forces + second half kick (a call's last step), or also the
 // next step's first half kick and drift (every other step).
@@ -840,8 +842,12 @@ class DemBackend final : public Backend {
       f.store(out);
       couple.store(out + 3);
     };
+    // Late in this phase, this thread's own first rows are taken back (see take_back_first_rows).
+    const int c_late = c0 + (c1 - c0) * 7 / 8;
+    if (c0 == c1) take_back_first_rows(s, part_[t], part_[t + 1]);
     for (int c = c0; c < c1; ++c) {
       const int k = cross_[c];
+      if (c == c_late) take_back_first_rows(s, part_[t], part_[t + 1]);
       if (c + kFetchAheadCross < c1) fetch_owner(c + kFetchAheadCross);
       cross_touching_[c] = gather_pair(model, s, k, neighbors_.first_of(k), neighbors_.partner(k),
                                        c, b);
@@ -953,6 +959,27 @@ class DemBackend final : public Backend {
       }
     }
     return waited;
+  }
+
+  // Thread t + 1's first rows [first, first + kTakeBackRows), fetched for writing: thread t's
+  // hardware prefetchers, following its writes through its last rows at the end of a step, run
+  // on past them into the next thread's first rows (same pages) and take those lines. Measured
+  // 2026-12-16 with per-line load timers at the start of thread 1's sweep: ~5 lines a step of
+  // orientations, wall springs and pair springs were remote (350-450 TSC cycles each), and its
+  // first two blocks took 429 and 347 cycles per row against ~260 in its interior; taken back
+  // here, 270 and 232, and 2 threads +2-3 %. Not at the step's start (tried: no change), when
+  // thread t's last prefetches may still be on their way; 16 rows too few, 64 no better.
+  void take_back_first_rows(const State& s, int first, int last) const {
+    const int end = std::min(last, first + kTakeBackRows);
+    if (end <= first) return;
+    for (const PageVector<double>* a : {&s.pos, &s.vel, &s.omega, &force_, &torque_})
+      prefetch_lines(a->data() + 3 * first, a->data() + 3 * end, true);
+    prefetch_lines(s.quat.data() + 4 * first, s.quat.data() + 4 * end, true);
+    const std::size_t wall_row = 3 * static_cast<std::size_t>(n_walls_);
+    prefetch_lines(wall_history_.data() + wall_row * first, wall_history_.data() + wall_row * end,
+                   true);
+    prefetch_lines(neighbors_.history(neighbors_.pair_begin(first)),
+                   neighbors_.history(neighbors_.pair_begin(end)), true);
   }
 
   // Prefetches every cache line of [begin, end), for writing or for reading.
