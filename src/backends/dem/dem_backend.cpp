@@ -514,9 +514,7 @@ class DemBackend final : public Backend {
       return;
     }
     // A row's build work: its stencil scan (~10 pairs' worth) and its pairs.
-    auto work_before = [&](int i) {
-      return 10.0 * i + (i > 0 ? neighbors_.pair_end(i - 1) : 0);
-    };
+    auto work_before = [&](int i) { return 10.0 * i + (i > 0 ? neighbors_.pair_end(i - 1) : 0); };
     // Whether this build ran on build_part_ (build_rows' first choice).
     const bool used =
         static_cast<int>(build_part_.size()) == threads + 1 && build_part_.back() == m_.n;

@@ -158,8 +158,10 @@ std::size_t NeighborList::search_sorted(int first, int last, const double* pos,
     row(cy + 1, cz);
     for (int dy = -1; dy <= 1; ++dy) row(cy + dy, cz + 1);
     std::size_t candidates = 0;
-    for (int r = 0; r < runs; ++r) candidates += static_cast<std::size_t>(std::max(0, to[r] - from[r]));
-    if (used + candidates > out.size()) out.resize(std::max(2 * out.size(), used + candidates + 64));
+    for (int r = 0; r < runs; ++r)
+      candidates += static_cast<std::size_t>(std::max(0, to[r] - from[r]));
+    if (used + candidates > out.size())
+      out.resize(std::max(2 * out.size(), used + candidates + 64));
     int* o = out.data();
     for (int r = 0; r < runs; ++r) {
       for (int j = from[r]; j < to[r]; ++j) {

@@ -99,10 +99,11 @@ class NeighborList {
   PageVector<int> old_start_, old_partner_;
   PageVector<double> old_history_;
   std::vector<int> cell_of_, cell_start_, cell_cursor_, cell_items_;
-  // Per thread during a build, each on its own cache lines: push_back updates the vector's end
-  // pointer, and two threads doing that in one line ran the search no faster than one thread.
+  // Per thread during a build, each on its own cache lines: when two threads' partner buffers
+  // kept their bookkeeping (then push_back's end pointer) in one line, the search ran no faster
+  // on two threads than on one.
   struct alignas(kLinePairBytes) Partners {
-    PageVector<int> v;      // the partners of the thread's rows, in row order: v[0, used)
+    PageVector<int> v;  // the partners of the thread's rows, in row order: v[0, used)
     std::size_t used = 0;
   };
   std::vector<Partners> thread_partners_;
