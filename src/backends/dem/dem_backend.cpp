@@ -497,9 +497,12 @@ class DemBackend final : public Backend {
   // threads before thread 0 changes them (the build's barriers order them).
   std::pair<int, int> build_rows(int tid, int threads) const {
     for (const std::vector<int>* split : {&build_part_, &part_})
-      if (static_cast<int>(split->size()) == threads + 1 && split->back() == m_.n)
-        return {(*split)[tid], (*split)[tid + 1]};
+      if (splits_rows(*split, threads)) return {(*split)[tid], (*split)[tid + 1]};
     return chunk(m_.n, tid, threads);
+  }
+  // Whether `split` divides the current tablets between `threads` threads.
+  bool splits_rows(const std::vector<int>& split, int threads) const {
+    return static_cast<int>(split.size()) == threads + 1 && split.back() == m_.n;
   }
 
   // The rows each thread moves, searches and fills at the next build (called by thread 0 at the
@@ -515,12 +518,9 @@ class DemBackend final : public Backend {
     }
     // A row's build work: its stencil scan (~10 pairs' worth) and its pairs.
     auto work_before = [&](int i) { return 10.0 * i + (i > 0 ? neighbors_.pair_end(i - 1) : 0); };
-    // Whether this build ran on build_part_ (build_rows' first choice).
-    const bool used =
-        static_cast<int>(build_part_.size()) == threads + 1 && build_part_.back() == m_.n;
     if (static_cast<int>(build_share_.size()) != threads)
       build_share_.assign(threads, 1.0 / threads);
-    if (used)
+    if (splits_rows(build_part_, threads))  // this build ran on it (build_rows' first choice)
       update_shares(build_share_, build_part_, work_before,
                     [&](int r) { return flags_[r].build_busy; });
     split_by_share(build_share_, work_before, build_part_);
