@@ -14,6 +14,10 @@
 #include <thread>
 #include <vector>
 
+#include "common/files.h"
+
+using drumsim::test::read_text;
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -49,11 +53,6 @@ std::vector<std::string> run_args(const fs::path& out) {
           "--quiet"};
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 // Waits until the run has rewritten its checkpoint once (so it is mid-run), then signals it.
 void signal_after_second_checkpoint(pid_t pid, const fs::path& dir, int sig) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -85,9 +84,9 @@ TEST(AnalysisCheckpoint, InterruptedAndResumedRunGivesTheSameStatistics) {
   ASSERT_FALSE(fs::exists(cut / "tablets.csv"));
   ASSERT_EQ(wait_exit(spawn({"run", "--resume", cut.string(), "--quiet"})), 0);
   for (const char* f : {"tablets.csv", "repose.csv", "cov.csv", "alpha_trace.csv"})
-    EXPECT_EQ(slurp(cut / f), slurp(ref / f)) << f;
-  const auto a = nlohmann::json::parse(slurp(ref / "summary.json"));
-  const auto b = nlohmann::json::parse(slurp(cut / "summary.json"));
+    EXPECT_EQ(read_text(cut / f), read_text(ref / f)) << f;
+  const auto a = nlohmann::json::parse(read_text(ref / "summary.json"));
+  const auto b = nlohmann::json::parse(read_text(cut / "summary.json"));
   for (const char* k : {"surface_time_mean_s", "surface_time_std_s", "circulation_time_mean_s",
                         "cov", "cov_exponent", "repose_angle_deg", "fraction_never_sprayed",
                         "spray_center", "tablets_with_2plus_events", "analysis_samples"})

@@ -17,6 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "common/files.h"
+
+using drumsim::test::read_text;
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -32,19 +36,12 @@ bool is_timing(const std::string& key) {
   return key == "analysis_wall_s" || key == "analysis_cpu_s" || key == "analysis_ms_per_sample";
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-nlohmann::json load_json(const fs::path& p) { return nlohmann::json::parse(slurp(p)); }
+nlohmann::json load_json(const fs::path& p) { return nlohmann::json::parse(read_text(p)); }
 
 // Runs a shell command; returns its exit status and leaves stderr in `err`.
 int run(const std::string& cmd, const fs::path& err_file, std::string* err = nullptr) {
   const int rc = std::system((cmd + " 2> " + err_file.string()).c_str());
-  if (err) *err = slurp(err_file);
+  if (err) *err = read_text(err_file);
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
@@ -88,7 +85,7 @@ void check_run_statistics(const fs::path& dir) {
   EXPECT_LT(d[1], -0.7);
   // Files: one row per tablet, per traced sample, per sample.
   const auto lines = [](const fs::path& p) {
-    const std::string t = slurp(p);
+    const std::string t = read_text(p);
     return std::count(t.begin(), t.end(), '\n');
   };
   EXPECT_EQ(lines(dir / "run/tablets.csv"), n + 1);
@@ -104,7 +101,7 @@ void check_offline_equals_online(const fs::path& dir) {
                     kScene + kSets + " --quiet --frame-alpha --out " + out.string(),
                 dir / "offline.err"),
             0)
-      << slurp(dir / "offline.err");
+      << read_text(dir / "offline.err");
   const nlohmann::json on = load_json(dir / "run/summary.json");
   const nlohmann::json off = load_json(out / "summary.json");
   int compared = 0;
@@ -115,9 +112,9 @@ void check_offline_equals_online(const fs::path& dir) {
   }
   EXPECT_GT(compared, 40);
   for (const char* f : {"tablets.csv", "repose.csv", "cov.csv", "alpha_trace.csv"})
-    EXPECT_EQ(slurp(dir / "run" / f), slurp(out / f)) << f;
+    EXPECT_EQ(read_text(dir / "run" / f), read_text(out / f)) << f;
   // frame_alpha.csv: every tablet at every frame.
-  const std::string fa = slurp(out / "frame_alpha.csv");
+  const std::string fa = read_text(out / "frame_alpha.csv");
   EXPECT_EQ(std::count(fa.begin(), fa.end(), '\n'),
             on["analysis_samples"].get<long>() * on["n_tablets"].get<long>() + 1);
 }
@@ -159,7 +156,7 @@ void check_dump_equals_online(const fs::path& dir) {
                     dt_arg + " --quiet --out " + out.string(),
                 dir / "dump.err"),
             0)
-      << slurp(dir / "dump.err");
+      << read_text(dir / "dump.err");
   const nlohmann::json off = load_json(out / "summary.json");
   EXPECT_EQ(off["format"], "lammps-dump");
   // Times t = step dt differ from the run's accumulated times in the last digits only.
@@ -178,7 +175,7 @@ TEST(AnalysisCli, ShortDrumRunThenOfflineAndDumpAnalyses) {
   ASSERT_EQ(run(kBinary + " run " + kScene + kSets + " --quiet --out " + (dir / "run").string(),
                 dir / "run.err"),
             0)
-      << slurp(dir / "run.err");
+      << read_text(dir / "run.err");
   {
     SCOPED_TRACE("run statistics");
     check_run_statistics(dir);
@@ -219,11 +216,13 @@ TEST(AnalysisCli, MisfitOptionsAndWindowsAreRefused) {
   const TempDir tmp("analysis_misfit");
   const fs::path& dir = tmp.path;
   const std::string small = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml";
-  ASSERT_EQ(run(kBinary + " run " + small + " --quiet --set simulation.settle=0.05 --set "
-                "simulation.duration=0.1 --set output.trajectory_interval=0.01 --out " +
-                (dir / "run").string(), dir / "run.err"),
+  ASSERT_EQ(run(kBinary + " run " + small +
+                    " --quiet --set simulation.settle=0.05 --set "
+                    "simulation.duration=0.1 --set output.trajectory_interval=0.01 --out " +
+                    (dir / "run").string(),
+                dir / "run.err"),
             0)
-      << slurp(dir / "run.err");
+      << read_text(dir / "run.err");
   const std::string analyze = kBinary + " analyze " + (dir / "run" / "trajectory.csv").string() +
                               " --scene " + small + " --quiet";
   struct Case {
@@ -242,11 +241,11 @@ TEST(AnalysisCli, MisfitOptionsAndWindowsAreRefused) {
     EXPECT_NE(err.find(c.expect), std::string::npos) << c.args << ": " << err;
     EXPECT_FALSE(fs::exists(dir / "new")) << c.args;
   }
-  const std::string before = slurp(dir / "run" / "summary.json");
+  const std::string before = read_text(dir / "run" / "summary.json");
   std::string err;
   EXPECT_EQ(run(analyze + " --out " + (dir / "run").string(), dir / "a.err", &err), 2) << err;
   EXPECT_NE(err.find("that is the run's own directory"), std::string::npos) << err;
-  EXPECT_EQ(slurp(dir / "run" / "summary.json"), before);
+  EXPECT_EQ(read_text(dir / "run" / "summary.json"), before);
   EXPECT_EQ(run(analyze, dir / "a.err", &err), 0) << err;  // the default: <run>/analysis
   EXPECT_TRUE(fs::exists(dir / "run" / "analysis" / "summary.json"));
 }

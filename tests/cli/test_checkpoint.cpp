@@ -1,7 +1,6 @@
 // Checkpoint and restart: a run killed (SIGKILL) or interrupted (SIGINT) and resumed ends
 // bit-identical to the uninterrupted run; bad checkpoints are refused.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,6 +12,10 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "common/files.h"
+
+using drumsim::test::read_text;
 
 namespace fs = std::filesystem;
 
@@ -54,11 +57,6 @@ std::vector<std::string> run_args(const fs::path& out) {
 nlohmann::json summary(const fs::path& dir) {
   std::ifstream in(dir / "summary.json");
   return nlohmann::json::parse(in);
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 // Waits until the run has written a checkpoint past its first one, then signals it.
@@ -103,7 +101,7 @@ TEST_F(Checkpoint, KilledAndResumedRunIsBitIdentical) {
   ASSERT_EQ(wait_exit(spawn({"run", "--resume", d.string(), "--quiet"})), 0);
   EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
   EXPECT_TRUE(summary(d)["resumed"].get<bool>());
-  EXPECT_EQ(slurp(d / "trajectory.csv"), slurp(ref_ / "trajectory.csv"));
+  EXPECT_EQ(read_text(d / "trajectory.csv"), read_text(ref_ / "trajectory.csv"));
 }
 
 TEST_F(Checkpoint, InterruptWritesACheckpointAndExitsCleanly) {
@@ -180,7 +178,7 @@ TEST_F(Checkpoint, CorruptedTruncatedOrForeignCheckpointsAreRefused) {
   const fs::path d = fs::temp_directory_path() / "drumsim_ckpt_bad";
   fs::remove_all(d);
   fs::copy(ref_, d);
-  const std::string good = slurp(d / "checkpoint.bin");
+  const std::string good = read_text(d / "checkpoint.bin");
   ASSERT_GT(good.size(), 100u);
   auto resume_code = [&] { return wait_exit(spawn({"run", "--resume", d.string(), "--quiet"})); };
   // The run is complete: nothing to resume (it used to complain about a missing partial file).
@@ -203,7 +201,7 @@ TEST_F(Checkpoint, CorruptedTruncatedOrForeignCheckpointsAreRefused) {
   // Another scene: the fingerprint differs.
   std::ofstream(d / "checkpoint.bin", std::ios::binary) << good;
   std::ofstream(d / "scene.resolved.toml", std::ios::app) << "\n[drum]\n";
-  std::string scene = slurp(d / "scene.resolved.toml");
+  std::string scene = read_text(d / "scene.resolved.toml");
   scene.replace(scene.find("rpm = 50.0"), 10, "rpm = 51.0");
   std::ofstream(d / "scene.resolved.toml") << scene.substr(0, scene.rfind("\n[drum]\n"));
   EXPECT_EQ(resume_code(), 2);

@@ -11,8 +11,11 @@
 #include <sstream>
 #include <string>
 
+#include "common/files.h"
 #include "common/run_cli.h"
 #include "io/scene_io.h"
+
+using drumsim::test::read_text;
 
 namespace fs = std::filesystem;
 
@@ -22,18 +25,10 @@ using Result = drumsim::test::CliResult;
 Result drumsim(const std::string& args) { return drumsim::test::run_drumsim(args); }
 
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("drumsim_cli_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return drumsim::test::fresh_dir("drumsim_cli_" + name);
 }
 
 void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
-std::string read_file(const fs::path& p) {
-  std::stringstream ss;
-  ss << std::ifstream(p).rdbuf();
-  return ss.str();
-}
 
 TEST(Cli, UnknownKeyExitsTwoNamingFileLineKeyAndWritesNothing) {
   const fs::path d = scratch("unknown");
@@ -272,7 +267,7 @@ TEST(Cli, ARelativeInitialCsvSurvivesTheResolvedScene) {
   const Result first = drumsim("run " + (d / "sub" / "s.toml").string() + quick + " --out " +
                                (d / "elsewhere" / "r1").string());
   ASSERT_EQ(first.code, 0) << first.output;
-  const std::string resolved = read_file(d / "elsewhere" / "r1" / "scene.resolved.toml");
+  const std::string resolved = read_text(d / "elsewhere" / "r1" / "scene.resolved.toml");
   EXPECT_NE(resolved.find("initial = \"" + fs::absolute(d / "sub" / "init.csv").string() + "\""),
             std::string::npos)
       << resolved;
@@ -305,7 +300,7 @@ TEST(Cli, ARunIntoAnEarlierRunsDirectoryRemovesItsOutputs) {
   ASSERT_EQ(again.code, 0) << again.output;
   EXPECT_FALSE(fs::exists(d / "out" / "trajectory.csv"));
   EXPECT_TRUE(fs::exists(d / "out" / "summary.json"));
-  EXPECT_EQ(read_file(d / "out" / "notes.txt"), "mine\n");
+  EXPECT_EQ(read_text(d / "out" / "notes.txt"), "mine\n");
 }
 
 // Standard output that cannot be written (a full disk) is an error, not exit 0.
@@ -315,7 +310,7 @@ TEST(Cli, AnUnwritableStandardOutputIsAnError) {
   const int status = std::system(
       (std::string(DRUMSIM_BINARY) + " schema > /dev/full 2> " + err.string()).c_str());
   EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1);
-  EXPECT_NE(read_file(err).find("cannot write the output"), std::string::npos) << read_file(err);
+  EXPECT_NE(read_text(err).find("cannot write the output"), std::string::npos) << read_text(err);
 }
 
 // The LIGGGHTS deck dumps at the greatest common divisor of the outputs' intervals in steps;

@@ -10,6 +10,10 @@
 #include <sstream>
 #include <string>
 
+#include "common/files.h"
+
+using drumsim::test::read_text;
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -31,13 +35,6 @@ const std::vector<std::string> kChecks = {"drop_rebound_ratio", "drop_restitutio
                                           "head_on_peak_overlap_ratio"};
 const std::vector<std::string> kBackends = {"dem", "bullet"};
 
-std::string read(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 int run(const std::string& args) {
   const std::string cmd = std::string(DRUMSIM_BINARY) + " " + args + " > /dev/null 2>&1";
   const int status = std::system(cmd.c_str());
@@ -52,7 +49,7 @@ void check_files(const fs::path& dir) {
 }
 
 void check_json(const fs::path& dir) {
-  const json r = json::parse(read(dir / "compare.json"));
+  const json r = json::parse(read_text(dir / "compare.json"));
   EXPECT_EQ(r["backends"], json(kBackends));
   EXPECT_EQ(r["seeds"], 2);
   ASSERT_EQ(r["runs"].size(), 4u);
@@ -79,7 +76,8 @@ void check_json(const fs::path& dir) {
   for (const std::string& key : kMetrics)
     for (const std::string& b : kBackends)
       for (int k : {0, 1}) {
-        const json s = json::parse(read(dir / b / ("seed" + std::to_string(k)) / "summary.json"));
+        const json s =
+            json::parse(read_text(dir / b / ("seed" + std::to_string(k)) / "summary.json"));
         if (s.contains(key) && s[key].is_number() && key != "particle_steps_per_s") {
           EXPECT_DOUBLE_EQ(metrics[key]["backends"][b]["values"][k].get<double>(),
                            s[key].get<double>())
@@ -103,7 +101,7 @@ void check_json(const fs::path& dir) {
 }
 
 void check_csv_and_markdown(const fs::path& dir) {
-  const std::string csv = read(dir / "compare.csv");
+  const std::string csv = read_text(dir / "compare.csv");
   EXPECT_EQ(csv.rfind("metric,unit,backend,n,mean,spread,relative_difference_vs_dem,", 0), 0u);
   // (metric, backend) of every data row.
   std::set<std::pair<std::string, std::string>> rows;
@@ -121,7 +119,7 @@ void check_csv_and_markdown(const fs::path& dir) {
   for (const auto* keys : {&kMetrics, &kChecks})
     for (const std::string& key : *keys)
       for (const std::string& b : kBackends) EXPECT_TRUE(rows.count({key, b})) << key << " " << b;
-  const std::string md = read(dir / "compare.md");
+  const std::string md = read_text(dir / "compare.md");
   EXPECT_NE(md.find("| quantity | unit | dem | bullet | bullet vs dem |"), std::string::npos);
   EXPECT_NE(md.find("## Bounce checks"), std::string::npos);
   EXPECT_NE(md.find("Repose angle"), std::string::npos);
@@ -173,12 +171,12 @@ TEST(CompareCli, LiggghtsChecksAreMarkedNotRun) {
                 "/scenes/small_drum.toml --backends dem,liggghts --out " + dir.string() +
                 " --set simulation.duration=0.05 --set simulation.settle=0.05"),
             0);
-  const json r = json::parse(read(dir / "compare.json"));
+  const json r = json::parse(read_text(dir / "compare.json"));
   for (const json& c : r["checks"]) {
     EXPECT_TRUE(c["backends"]["liggghts"].value("not_run", false)) << c.dump();
     EXPECT_FALSE(c["backends"]["dem"].contains("error")) << c.dump();
   }
-  const std::string md = read(dir / "compare.md");
+  const std::string md = read_text(dir / "compare.md");
   EXPECT_NE(md.find("- liggghts checks not run: the checks step one or two tablets"),
             std::string::npos)
       << md;

@@ -1,7 +1,5 @@
 // `drumsim render` and the frames of `drumsim run`, end to end on tiny hand-written runs.
 #include <gtest/gtest.h>
-
-#include "common/run_cli.h"
 #include <sys/wait.h>
 
 #include <array>
@@ -10,6 +8,8 @@
 #include <fstream>
 #include <string>
 
+#include "common/files.h"
+#include "common/run_cli.h"
 #include "render/png_writer.h"
 #include "render/video.h"
 
@@ -24,10 +24,7 @@ Result drumsim(const std::string& args, const std::string& env = "") {
 }
 
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("drumsim_render_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return drumsim::test::fresh_dir("drumsim_render_" + name);
 }
 
 void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }

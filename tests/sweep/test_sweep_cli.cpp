@@ -1,9 +1,6 @@
 // `drumsim sweep` end to end on a tiny study (2 x 2 grid, a few dozen tablets in a short drum,
 // a fraction of a second of rotation): results, plots, interrupt and resume, missing matplotlib.
 #include <gtest/gtest.h>
-
-#include "common/run_cli.h"
-
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -19,6 +16,11 @@
 #include <string>
 #include <thread>
 
+#include "common/files.h"
+#include "common/run_cli.h"
+
+using drumsim::test::read_text;
+
 extern char** environ;
 
 namespace {
@@ -28,13 +30,6 @@ namespace fs = std::filesystem;
 using Result = drumsim::test::CliResult;
 Result drumsim(const std::string& args, const std::string& env = "") {
   return drumsim::test::run_drumsim(args, env);
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // A fresh directory with the tiny study: 50 and 150 rpm x 40 and 60 tablets of 4 mm in a
@@ -96,7 +91,8 @@ void expect_every_plot(const fs::path& out) {
   for (const char* f : {"alpha_trace.png", "ts_loading.png", "sigma_loading.png", "tc_loading.png",
                         "repose_loading.png", "cov_loading.png"})
     EXPECT_GT(fs::exists(out / "plots" / f) ? fs::file_size(out / "plots" / f) : 0u, 1000u) << f;
-  EXPECT_NE(slurp(out / "trends.md").find("T_c falls as rotation speed rises"), std::string::npos);
+  EXPECT_NE(read_text(out / "trends.md").find("T_c falls as rotation speed rises"),
+            std::string::npos);
 }
 
 TEST(Sweep, TinyStudyRunsEndToEndWithResultsAndEveryPlot) {
@@ -120,8 +116,8 @@ TEST(Sweep, TinyStudyRunsEndToEndWithResultsAndEveryPlot) {
   const Result single = drumsim("run " + (one / "scene.resolved.toml").string() + " -q --out " +
                                 (d / "single").string());
   ASSERT_EQ(single.code, 0) << single.output;
-  EXPECT_EQ(nlohmann::json::parse(slurp(one / "summary.json"))["state_hash"],
-            nlohmann::json::parse(slurp(d / "single/summary.json"))["state_hash"]);
+  EXPECT_EQ(nlohmann::json::parse(read_text(one / "summary.json"))["state_hash"],
+            nlohmann::json::parse(read_text(d / "single/summary.json"))["state_hash"]);
 
   // Redrawing the plots of the directory; a second sweep finds everything done.
   fs::remove_all(d / "out/plots");
@@ -183,7 +179,7 @@ TEST(Sweep, ResumesAfterInterruptWithoutRedoingFinishedRuns) {
   std::map<fs::path, std::string> finished;
   std::vector<fs::path> checkpointed;
   for (const auto& r : run_dirs(out)) {
-    if (fs::exists(r / "summary.json")) finished[r] = slurp(r / "summary.json");
+    if (fs::exists(r / "summary.json")) finished[r] = read_text(r / "summary.json");
     if (fs::exists(r / "checkpoint.bin")) checkpointed.push_back(r);
   }
   ASSERT_GE(finished.size(), 1u);
@@ -197,9 +193,10 @@ TEST(Sweep, ResumesAfterInterruptWithoutRedoingFinishedRuns) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find(std::to_string(finished.size()) + " from before"), std::string::npos)
       << r.output;
-  for (const auto& [dir, text] : finished) EXPECT_EQ(slurp(dir / "summary.json"), text) << dir;
+  for (const auto& [dir, text] : finished) EXPECT_EQ(read_text(dir / "summary.json"), text) << dir;
   for (const auto& dir : checkpointed)
-    EXPECT_TRUE(nlohmann::json::parse(slurp(dir / "summary.json"))["resumed"].get<bool>()) << dir;
+    EXPECT_TRUE(nlohmann::json::parse(read_text(dir / "summary.json"))["resumed"].get<bool>())
+        << dir;
   const auto rows = read_results(out / "results.csv");
   ASSERT_EQ(rows.size(), 4u);
   for (const auto& row : rows) EXPECT_EQ(row.at("status"), "done");
