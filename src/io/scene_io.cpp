@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -23,13 +24,15 @@ std::string join(const std::vector<std::string>& parts, const std::string& last)
   return out + last;
 }
 
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+// v as a TOML array of three floats.
+std::string toml_vec(const Vec3& v) {
+  // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on "[" + string&&.
+  std::string out = "[";
+  for (const double x : {v.x, v.y, v.z}) {
+    if (out.size() > 1) out += ", ";
+    out += format_toml_double(x);
   }
-  return out + "\"";
+  return out + "]";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -244,7 +247,7 @@ class TomlReader final : public SchemaVisitor {
   int read_choice(const toml::node* n, const char* key,
                   std::initializer_list<const char*> names) const {
     std::string allowed;
-    for (const char* nm : names) allowed += std::string(allowed.empty() ? "" : ", ") + quote(nm);
+    for (const char* nm : names) allowed += std::string(allowed.empty() ? "" : ", ") + toml_quote(nm);
     if (!n->is_string()) fail(n, key, "expected one of " + allowed + ", got " + type_name(n));
     const std::string s = *n->value<std::string>();
     int idx = 0;
@@ -252,7 +255,7 @@ class TomlReader final : public SchemaVisitor {
       if (s == nm) return idx;
       ++idx;
     }
-    fail(n, key, quote(s) + " is not one of " + allowed);
+    fail(n, key, toml_quote(s) + " is not one of " + allowed);
   }
 
   std::string origin_;
@@ -294,8 +297,8 @@ class TomlWriter final : public SchemaVisitor {
   void integer(const char* k, int& v, Range, const char*) override { line(k, std::to_string(v)); }
   void seed(const char* k, std::uint64_t& v, const char*) override { line(k, std::to_string(v)); }
   void boolean(const char* k, bool& v, const char*) override { line(k, v ? "true" : "false"); }
-  void text(const char* k, std::string& v, const char*) override { line(k, quote(v)); }
-  void vec3(const char* k, Vec3& v, const char*, const char*) override { line(k, vec(v)); }
+  void text(const char* k, std::string& v, const char*) override { line(k, toml_quote(v)); }
+  void vec3(const char* k, Vec3& v, const char*, const char*) override { line(k, toml_vec(v)); }
   void int_list(const char* k, std::vector<int>& v, const char*) override {
     std::string s = "[";
     for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
@@ -303,20 +306,17 @@ class TomlWriter final : public SchemaVisitor {
   }
   void choice(const char* k, int& v, std::initializer_list<const char*> names,
               const char*) override {
-    line(k, quote(names.begin()[v]));
+    line(k, toml_quote(names.begin()[v]));
   }
   void number_or_auto(const char* k, double& v, Range, const char*, const char*) override {
     line(k, v > 0 ? format_toml_double(v) : "\"auto\"");
   }
   void vec3_or_choice(const char* k, Vec3& v, int& mode, std::initializer_list<const char*> names,
                       int vector_mode, const char*, const char*) override {
-    line(k, mode == vector_mode ? vec(v) : quote(names.begin()[mode]));
+    line(k, mode == vector_mode ? toml_vec(v) : toml_quote(names.begin()[mode]));
   }
 
  private:
-  static std::string vec(const Vec3& v) {
-    return "[" + format_toml_double(v.x) + ", " + format_toml_double(v.y) + ", " + format_toml_double(v.z) + "]";
-  }
   void line(const char* key, const std::string& value) {
     if (!header_written_ && !path_.empty()) {
       out_ << "\n[" << join(std::vector<std::string>(path_.begin(), path_.end() - 1), path_.back())
@@ -365,10 +365,10 @@ class DocWriter final : public SchemaVisitor {
     row(k, "boolean", v ? "true" : "false", "", "-", doc);
   }
   void text(const char* k, std::string& v, const char* doc) override {
-    row(k, "string", quote(v), "", "-", doc);
+    row(k, "string", toml_quote(v), "", "-", doc);
   }
   void vec3(const char* k, Vec3& v, const char* unit, const char* doc) override {
-    row(k, "[x, y, z]", vec(v), "", unit, doc);
+    row(k, "[x, y, z]", toml_vec(v), "", unit, doc);
   }
   void int_list(const char* k, std::vector<int>& v, const char* doc) override {
     std::string s = "[";
@@ -378,8 +378,8 @@ class DocWriter final : public SchemaVisitor {
   void choice(const char* k, int& v, std::initializer_list<const char*> names,
               const char* doc) override {
     std::string allowed;
-    for (const char* n : names) allowed += std::string(allowed.empty() ? "" : ", ") + quote(n);
-    row(k, "string", quote(names.begin()[v]), allowed, "-", doc);
+    for (const char* n : names) allowed += std::string(allowed.empty() ? "" : ", ") + toml_quote(n);
+    row(k, "string", toml_quote(names.begin()[v]), allowed, "-", doc);
   }
   void number_or_auto(const char* k, double& v, Range r, const char* unit,
                       const char* doc) override {
@@ -388,15 +388,12 @@ class DocWriter final : public SchemaVisitor {
   void vec3_or_choice(const char* k, Vec3& v, int& mode, std::initializer_list<const char*> names,
                       int vector_mode, const char* unit, const char* doc) override {
     std::string allowed;
-    for (const char* n : names) allowed += std::string(allowed.empty() ? "" : ", ") + quote(n);
-    row(k, "string or [x, y, z]", mode == vector_mode ? vec(v) : quote(names.begin()[mode]),
+    for (const char* n : names) allowed += std::string(allowed.empty() ? "" : ", ") + toml_quote(n);
+    row(k, "string or [x, y, z]", mode == vector_mode ? toml_vec(v) : toml_quote(names.begin()[mode]),
         allowed + " or a vector", unit, doc);
   }
 
  private:
-  static std::string vec(const Vec3& v) {
-    return "[" + format_toml_double(v.x) + ", " + format_toml_double(v.y) + ", " + format_toml_double(v.z) + "]";
-  }
   void row(const char* key, const char* type, const std::string& def, const std::string& range,
            const char* unit, const char* doc) {
     if (!table_open_) {
@@ -564,6 +561,28 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 }
 
 // Shortest text that reads back as the same double, always a TOML float.
+std::string toml_quote(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (u < 0x20 || u == 0x7f) {  // other control characters: \uXXXX
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", u);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
 std::string format_toml_double(double v) {
   char buf[64];
   auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);

@@ -23,6 +23,8 @@ std::string scene_to_toml(const Scene& scene);
 std::size_t edit_distance(const std::string& a, const std::string& b);
 // Shortest text that reads back as the same double, always a TOML float ("1.0", "2.5e-05").
 std::string format_toml_double(double v);
+// s as a TOML basic string: quoted, with quotes, backslashes and control characters escaped.
+std::string toml_quote(const std::string& s);
 
 // Markdown reference of every key (docs/scene-format.md is generated from this).
 std::string scene_schema_markdown();

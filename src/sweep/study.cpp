@@ -22,21 +22,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 // A TOML value as the text `--set key=value` takes; empty for tables and dates.
 std::string value_text(const toml::node& n) {
   if (const auto* v = n.as_integer()) return std::to_string(v->get());
   if (const auto* v = n.as_floating_point()) return format_toml_double(v->get());
   if (const auto* v = n.as_boolean()) return v->get() ? "true" : "false";
-  if (const auto* v = n.as_string()) return quote(v->get());
+  if (const auto* v = n.as_string()) return toml_quote(v->get());
   if (const auto* a = n.as_array()) {
     std::string s = "[";
     for (std::size_t i = 0; i < a->size(); ++i) {

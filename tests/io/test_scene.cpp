@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <toml++/toml.h>
 
 #include "core/error.h"
 #include "io/scene_io.h"
@@ -62,6 +63,17 @@ alpha_trace_ids = [4, 5]
   EXPECT_DOUBLE_EQ(b.spray.center.y, 0.002);
   EXPECT_EQ(b.spray.direction_mode, SprayDirection::kVertical);
   EXPECT_EQ(b.analysis.alpha_trace_ids, (std::vector<int>{4, 5}));
+}
+
+// toml_quote(s) reads back as s: quotes, backslashes, newlines, tabs and other control
+// characters escaped (a raw newline or control character is not allowed in a TOML string).
+TEST(Scene, TomlQuoteReadsBackAsTheSameString) {
+  const std::string odd[] = {"plain", "with \"quotes\" and \\ backslash", "two\nlines\tand tab",
+                             std::string("nul\0and\x01\x1f\x7f", 11), "caf\xc3\xa9"};
+  for (const std::string& s : odd) {
+    const toml::table t = toml::parse("x = " + toml_quote(s));
+    EXPECT_EQ(t["x"].value<std::string>(), s) << toml_quote(s);
+  }
 }
 
 TEST(Scene, SetOverridesKeysOfAnyType) {
