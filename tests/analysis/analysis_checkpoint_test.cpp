@@ -2,8 +2,6 @@
 // checkpoint) and resumed writes the same coating statistics as an uninterrupted run.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -15,32 +13,15 @@
 #include <vector>
 
 #include "common/files.h"
+#include "common/run_cli.h"
 
 using drumsim::test::read_text;
+using drumsim::test::spawn_drumsim;
+using drumsim::test::wait_exit;
 
 namespace fs = std::filesystem;
 
 namespace {
-
-pid_t spawn(std::vector<std::string> args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    static std::string bin = DRUMSIM_BINARY;
-    std::vector<char*> argv{bin.data()};
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (!std::freopen("/dev/null", "w", stderr)) _exit(126);
-    execv(bin.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int wait_exit(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
 
 std::vector<std::string> run_args(const fs::path& out) {
   return {"run",    std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
@@ -77,12 +58,12 @@ TEST(AnalysisCheckpoint, InterruptedAndResumedRunGivesTheSameStatistics) {
       fs::temp_directory_path() / ("drumsim_analysis_ckpt_" + std::to_string(getpid()));
   fs::remove_all(base);
   const fs::path ref = base / "ref", cut = base / "cut";
-  ASSERT_EQ(wait_exit(spawn(run_args(ref))), 0);
-  const pid_t pid = spawn(run_args(cut));
+  ASSERT_EQ(wait_exit(spawn_drumsim(run_args(ref))), 0);
+  const pid_t pid = spawn_drumsim(run_args(cut));
   signal_after_second_checkpoint(pid, cut, SIGINT);
   ASSERT_EQ(wait_exit(pid), 130);  // stopped mid-run with a checkpoint
   ASSERT_FALSE(fs::exists(cut / "tablets.csv"));
-  ASSERT_EQ(wait_exit(spawn({"run", "--resume", cut.string(), "--quiet"})), 0);
+  ASSERT_EQ(wait_exit(spawn_drumsim({"run", "--resume", cut.string(), "--quiet"})), 0);
   for (const char* f : {"tablets.csv", "repose.csv", "cov.csv", "alpha_trace.csv"})
     EXPECT_EQ(read_text(cut / f), read_text(ref / f)) << f;
   const auto a = nlohmann::json::parse(read_text(ref / "summary.json"));

@@ -2,8 +2,6 @@
 // bit-identical to the uninterrupted run; bad checkpoints are refused.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -14,8 +12,11 @@
 #include <vector>
 
 #include "common/files.h"
+#include "common/run_cli.h"
 
 using drumsim::test::read_text;
+using drumsim::test::spawn_drumsim;
+using drumsim::test::wait_exit;
 
 namespace fs = std::filesystem;
 
@@ -25,27 +26,6 @@ const std::vector<std::string> kSets = {
     "--set", "tablets.count=150",          "--set", "simulation.settle=0.2",
     "--set", "simulation.duration=3.0",    "--set", "output.checkpoint_interval=0.05",
     "--set", "output.trajectory_interval=0.05", "--quiet"};
-
-pid_t spawn(std::vector<std::string> args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    static std::string bin = DRUMSIM_BINARY;
-    argv.push_back(bin.data());
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    freopen("/dev/null", "w", stderr);
-    execv(bin.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int wait_exit(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
 
 std::vector<std::string> run_args(const fs::path& out) {
   std::vector<std::string> a = {"run", std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
@@ -82,7 +62,7 @@ class Checkpoint : public ::testing::Test {
     // One reference run per test process (ctest runs these tests as separate processes).
     ref_ = fs::temp_directory_path() / ("drumsim_ckpt_ref_" + std::to_string(getpid()));
     fs::remove_all(ref_);
-    ref_code_ = wait_exit(spawn(run_args(ref_)));
+    ref_code_ = wait_exit(spawn_drumsim(run_args(ref_)));
   }
   void SetUp() override { ASSERT_EQ(ref_code_, 0) << "the reference run failed"; }
   static int ref_code_;
@@ -94,11 +74,11 @@ int Checkpoint::ref_code_ = -1;
 TEST_F(Checkpoint, KilledAndResumedRunIsBitIdentical) {
   const fs::path d = fs::temp_directory_path() / "drumsim_ckpt_kill";
   fs::remove_all(d);
-  const pid_t pid = spawn(run_args(d));
+  const pid_t pid = spawn_drumsim(run_args(d));
   signal_after_checkpoint(pid, d, SIGKILL);
   ASSERT_EQ(wait_exit(pid), 128 + SIGKILL);
   ASSERT_FALSE(fs::exists(d / "summary.json"));
-  ASSERT_EQ(wait_exit(spawn({"run", "--resume", d.string(), "--quiet"})), 0);
+  ASSERT_EQ(wait_exit(spawn_drumsim({"run", "--resume", d.string(), "--quiet"})), 0);
   EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
   EXPECT_TRUE(summary(d)["resumed"].get<bool>());
   EXPECT_EQ(read_text(d / "trajectory.csv"), read_text(ref_ / "trajectory.csv"));
@@ -107,10 +87,10 @@ TEST_F(Checkpoint, KilledAndResumedRunIsBitIdentical) {
 TEST_F(Checkpoint, InterruptWritesACheckpointAndExitsCleanly) {
   const fs::path d = fs::temp_directory_path() / "drumsim_ckpt_int";
   fs::remove_all(d);
-  const pid_t pid = spawn(run_args(d));
+  const pid_t pid = spawn_drumsim(run_args(d));
   signal_after_checkpoint(pid, d, SIGINT);
   ASSERT_EQ(wait_exit(pid), 130);
-  ASSERT_EQ(wait_exit(spawn({"run", "--resume", d.string(), "--quiet"})), 0);
+  ASSERT_EQ(wait_exit(spawn_drumsim({"run", "--resume", d.string(), "--quiet"})), 0);
   EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
 }
 
@@ -119,7 +99,7 @@ TEST_F(Checkpoint, InterruptWritesACheckpointAndExitsCleanly) {
 TEST(Interrupt, WithoutACheckpointLeavesNoPartialFiles) {
   const fs::path d = fs::temp_directory_path() / ("drumsim_int_bullet_" + std::to_string(getpid()));
   fs::remove_all(d);
-  const pid_t pid = spawn({"run", std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml",
+  const pid_t pid = spawn_drumsim({"run", std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml",
                            "--backend", "bullet", "--out", d.string(), "--set",
                            "simulation.settle=0.05", "--set", "simulation.duration=60",
                            "--set", "output.trajectory_interval=0.01", "--quiet"});
@@ -143,7 +123,7 @@ TEST(Interrupt, WhileSettlingExitsAt130AndWritesNothing) {
   const fs::path d = fs::temp_directory_path() / "drumsim_int_settle";
   fs::remove_all(d);
   // Settling lasts at least simulation.settle = 600 s of simulated time: hours of wall time.
-  const pid_t pid = spawn({"run", std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
+  const pid_t pid = spawn_drumsim({"run", std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
                            "--out", d.string(), "--set", "tablets.count=150", "--set",
                            "simulation.settle=600", "--quiet"});
   // Signal once the run catches SIGINT (bit 1 of SigCgt in /proc/PID/status), not before: the
@@ -180,7 +160,7 @@ TEST_F(Checkpoint, CorruptedTruncatedOrForeignCheckpointsAreRefused) {
   fs::copy(ref_, d);
   const std::string good = read_text(d / "checkpoint.bin");
   ASSERT_GT(good.size(), 100u);
-  auto resume_code = [&] { return wait_exit(spawn({"run", "--resume", d.string(), "--quiet"})); };
+  auto resume_code = [&] { return wait_exit(spawn_drumsim({"run", "--resume", d.string(), "--quiet"})); };
   // The run is complete: nothing to resume (it used to complain about a missing partial file).
   EXPECT_EQ(resume_code(), 2);
   fs::remove(d / "summary.json");  // as after an interruption, for the checkpoint's own checks
