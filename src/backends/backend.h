@@ -60,5 +60,8 @@ class Backend {
 // absent). Throws InputError for an unknown or unavailable name.
 std::unique_ptr<Backend> make_backend(std::string_view name, const BackendOptions& options);
 std::vector<std::string> backend_names();
+// Why backend `name` cannot run on this machine: not built in, or an external program it needs
+// is missing (LIGGGHTS). "" when it can.
+std::string backend_unavailable(std::string_view name);
 
 }  // namespace drumsim

@@ -15,15 +15,19 @@ namespace {
 struct Entry {
   const char* name;
   std::unique_ptr<Backend> (*make)(const BackendOptions&);
+  std::string (*missing)();  // why it cannot run on this machine ("" if it can); null: always can
 };
 constexpr Entry kBackends[] = {
-    {"dem", [](const BackendOptions& o) -> std::unique_ptr<Backend> { return make_dem_backend(o); }},
+    {"dem", [](const BackendOptions& o) -> std::unique_ptr<Backend> { return make_dem_backend(o); },
+     nullptr},
 #ifdef DRUMSIM_HAVE_BULLET
     {"bullet",
-     [](const BackendOptions& o) -> std::unique_ptr<Backend> { return make_bullet_backend(o); }},
+     [](const BackendOptions& o) -> std::unique_ptr<Backend> { return make_bullet_backend(o); },
+     nullptr},
 #endif
     {"liggghts",
-     [](const BackendOptions& o) -> std::unique_ptr<Backend> { return make_liggghts_backend(o); }},
+     [](const BackendOptions& o) -> std::unique_ptr<Backend> { return make_liggghts_backend(o); },
+     liggghts_missing},
 };
 }  // namespace
 
@@ -31,6 +35,12 @@ std::vector<std::string> backend_names() {
   std::vector<std::string> names;
   for (const Entry& e : kBackends) names.emplace_back(e.name);
   return names;
+}
+
+std::string backend_unavailable(std::string_view name) {
+  for (const Entry& e : kBackends)
+    if (name == e.name) return e.missing ? e.missing() : "";
+  return "not built into this drumsim";
 }
 
 std::unique_ptr<Backend> make_backend(std::string_view name, const BackendOptions& options) {

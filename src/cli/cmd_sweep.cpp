@@ -36,16 +36,14 @@ extern "C" void on_sweep_signal(int) {
 
 // Whether this build and machine can run a backend; `why` says why not.
 bool backend_available(const std::string& name, std::string& why) {
-  const std::vector<std::string> built = backend_names();
-  if (std::find(built.begin(), built.end(), name) == built.end()) {
-    why = "not built into this drumsim";
-    return false;
-  }
-  return true;
+  why = backend_unavailable(name);
+  return why.empty();
 }
 
-// --list: one line per run, longest first is how they will be scheduled.
-void list_runs(const Study& study, const std::vector<int>& selected, const std::string& out) {
+// --list: one line per run, in the order the sweep starts them (scheduled_before).
+void list_runs(const Study& study, std::vector<int> selected, const std::string& out) {
+  std::stable_sort(selected.begin(), selected.end(),
+                   [&](int a, int b) { return scheduled_before(study.runs[a], study.runs[b]); });
   double total = 0;
   std::printf("%-36s %-9s %5s %8s %9s %10s  %s\n", "case", "backend", "seed", "tablets",
               "steps", "work [Gps]", "state");

@@ -59,6 +59,11 @@ struct StudyRun {
   double cost = 0;      // estimated work: tablets x rotation steps [particle-steps]
 };
 
+// Whether a sweep starts run a before run b: the longer estimated work first (under a stable
+// sort, study order among equals), so the last minutes do not wait on one long run. The runner
+// schedules by it and `sweep --list` prints in it.
+inline bool scheduled_before(const StudyRun& a, const StudyRun& b) { return a.cost > b.cost; }
+
 struct Study {
   std::string path;                      // the study file
   std::string name, title;

@@ -160,7 +160,7 @@ class Sweep {
       queue_.push_back(static_cast<int>(i));
     }
     std::stable_sort(queue_.begin(), queue_.end(), [&](int a, int b) {
-      return study_.runs[selected_[a]].cost > study_.runs[selected_[b]].cost;
+      return scheduled_before(study_.runs[selected_[a]], study_.runs[selected_[b]]);
     });
     total_ = static_cast<int>(selected_.size());
   }

@@ -33,13 +33,14 @@ Result drumsim(const std::string& args, const std::string& env = "") {
 }
 
 // A fresh directory with the tiny study: 50 and 150 rpm x 40 and 60 tablets of 4 mm in a
-// 12 mm long drum, settled for 0.2 s, rotated for `duration` s.
-fs::path tiny_study(const std::string& name, double duration) {
+// 12 mm long drum, settled for 0.2 s, rotated for `duration` s; `backends` as in study.backends.
+fs::path tiny_study(const std::string& name, double duration,
+                    const std::string& backends = "\"dem\"") {
   const fs::path d = fs::temp_directory_path() / ("drumsim_sweep_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   std::ofstream(d / "tiny.toml") << "[study]\nscene = \"" << DRUMSIM_SOURCE_DIR
-                                 << "/scenes/yamane1995.toml\"\nbackends = [\"dem\"]\n"
+                                 << "/scenes/yamane1995.toml\"\nbackends = [" << backends << "]\n"
                                  << "[set]\noutput.trajectory_interval = 0.0\n"
                                  << "simulation.duration = " << duration << "\n"
                                  << "simulation.settle = 0.2\ndrum.length = 0.012\n" << R"(
@@ -217,6 +218,53 @@ TEST(Sweep, WithoutMatplotlibSaysSoAndStillWritesResults) {
   const Result only = drumsim("sweep --plots-only " + (d / "out").string(),
                               "DRUMSIM_PYTHON=/nonexistent/python3");
   EXPECT_EQ(only.code, 1) << only.output;
+}
+
+// A study backend this machine cannot run (here: no liggghts executable) is skipped with a
+// warning and recorded in study.json, and the rest runs (it failed every such run, exit 1);
+// asked for explicitly with --backend, it is an error.
+TEST(Sweep, SkipsABackendWhoseProgramIsMissing) {
+  const fs::path d = tiny_study("noliggghts", 0.05, "\"dem\", \"liggghts\"");
+  const std::string env = "DRUMSIM_LIGGGHTS=/nonexistent/liggghts";
+  const Result r =
+      drumsim("sweep " + (d / "tiny.toml").string() + " -q --no-plots --out " + (d / "out").string(),
+              env);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: skipping backend 'liggghts': DRUMSIM_LIGGGHTS=/nonexistent/"
+                          "liggghts is not an executable"),
+            std::string::npos)
+      << r.output;
+  const auto rows = read_results(d / "out/results.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  for (const auto& row : rows) EXPECT_EQ(row.at("backend"), "dem");
+  const auto study = nlohmann::json::parse(read_text(d / "out/study.json"));
+  ASSERT_TRUE(study["skipped_backends"].contains("liggghts")) << study.dump();
+  EXPECT_NE(study["skipped_backends"]["liggghts"].get<std::string>().find("apt-get install liggghts"),
+            std::string::npos);
+  const Result asked = drumsim("sweep " + (d / "tiny.toml").string() +
+                                   " -q --no-plots --backend liggghts --out " + (d / "out2").string(),
+                               env);
+  EXPECT_EQ(asked.code, 2) << asked.output;
+  EXPECT_NE(asked.output.find("--backend liggghts: DRUMSIM_LIGGGHTS="), std::string::npos)
+      << asked.output;
+  EXPECT_FALSE(fs::exists(d / "out2"));
+}
+
+// --list prints the runs in the order the sweep starts them: the most work first (the 60-tablet
+// cases, same steps), study order among equals; it printed study order (rpm50-count40 first).
+TEST(Sweep, ListPrintsTheRunsInTheOrderTheyStart) {
+  const fs::path d = tiny_study("list", 0.05);
+  const Result r = drumsim("sweep " + (d / "tiny.toml").string() + " --list --out " +
+                           (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::vector<std::string> cases;
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("rpm", 0) == 0) cases.push_back(line.substr(0, line.find(' ')));
+  EXPECT_EQ(cases, (std::vector<std::string>{"rpm50-count60", "rpm150-count60", "rpm50-count40",
+                                             "rpm150-count40"}))
+      << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
 }
 
 // A run's checkpoint that cannot be resumed (damaged, or of a changed study) is dropped and the

@@ -78,15 +78,8 @@ class LiggghtsBackend final : public Backend {
     if (opt_.export_only) return;
 
     // Start LIGGGHTS on the deck.
+    if (const std::string why = liggghts_missing(); !why.empty()) throw InputError(why);
     const std::string exe = find_liggghts();
-    if (exe.empty()) {
-      const char* env = std::getenv("DRUMSIM_LIGGGHTS");
-      throw InputError((env && *env ? "DRUMSIM_LIGGGHTS=" + std::string(env) +
-                                          " is not an executable; unset it, or "
-                                    : std::string("LIGGGHTS is not installed (no `liggghts` on "
-                                                  "PATH); ")) +
-                       kInstallHint);
-    }
     std::string mpirun;
     if (opt_.procs > 1) {
       mpirun = find_mpirun();
@@ -241,6 +234,14 @@ std::unique_ptr<Backend> make_liggghts_backend(const BackendOptions& options) {
   return std::make_unique<LiggghtsBackend>(options);
 }
 
-bool liggghts_available() { return !liggghts::find_liggghts().empty(); }
+std::string liggghts_missing() {
+  if (!liggghts::find_liggghts().empty()) return "";
+  const char* env = std::getenv("DRUMSIM_LIGGGHTS");
+  return (env && *env ? "DRUMSIM_LIGGGHTS=" + std::string(env) + " is not an executable; unset it, or "
+                      : std::string("LIGGGHTS is not installed (no `liggghts` on PATH); ")) +
+         kInstallHint;
+}
+
+bool liggghts_available() { return liggghts_missing().empty(); }
 
 }  // namespace drumsim

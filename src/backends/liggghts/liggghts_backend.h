@@ -24,6 +24,7 @@
 // install it.
 #pragma once
 #include <memory>
+#include <string>
 
 #include "backends/backend.h"
 
@@ -31,6 +32,8 @@ namespace drumsim {
 
 std::unique_ptr<Backend> make_liggghts_backend(const BackendOptions& options);
 
+// Why LIGGGHTS cannot run here (no executable found), with how to install it; "" when it can.
+std::string liggghts_missing();
 // True when a liggghts executable can be found (for tests that skip without it).
 bool liggghts_available();
 
