@@ -34,10 +34,33 @@ void ensure_output_dir(const std::string& dir) {
 }
 
 UndoNewDirectory::UndoNewDirectory(std::string dir) : dir_(std::move(dir)) {
-  std::error_code ec;
-  created_ = !std::filesystem::exists(dir_, ec) && !ec;
+  namespace fs = std::filesystem;
+  // Only the directories this creates are its to remove: each prefix of the path that does not
+  // exist yet. ("dir did not exist" is not enough: for new/../old, with no new, it removed old.)
+  fs::path prefix;
+  for (const fs::path& part : fs::path(dir_)) {
+    if (part.empty()) continue;  // a trailing separator
+    prefix /= part;
+    std::error_code ec;
+    if (part != "." && part != ".." && !fs::exists(prefix, ec) && !ec) made_.push_back(prefix);
+  }
   ensure_output_dir(dir_);
-  armed_ = created_;
+  created_ = !made_.empty() && made_.back() == prefix;
+  armed_ = !made_.empty();
+}
+
+// The output directory with what was written into it, if this made it; then the parents this
+// made, innermost first, if they are empty.
+UndoNewDirectory::~UndoNewDirectory() {
+  if (!armed_) return;
+  std::error_code ec;
+  for (auto it = made_.rbegin(); it != made_.rend(); ++it) {
+    if (created_ && it == made_.rbegin()) {
+      std::filesystem::remove_all(*it, ec);
+    } else {
+      std::filesystem::remove(*it, ec);  // fails, harmlessly, unless empty
+    }
+  }
 }
 
 Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,

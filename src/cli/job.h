@@ -7,6 +7,7 @@
 #include <string>
 #include <system_error>
 #include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -17,14 +18,12 @@ namespace drumsim {
 
 // Makes a command's output directory (ensure_output_dir: InputError when impossible) and, if it
 // was not there before, removes it again unless disarmed once the setup is done (exit 2 writes
-// nothing). A directory that existed is never touched.
+// nothing), with the parent directories it had to make. A directory that existed is never
+// removed.
 class UndoNewDirectory {
  public:
   explicit UndoNewDirectory(std::string dir);
-  ~UndoNewDirectory() {
-    std::error_code ec;
-    if (armed_) std::filesystem::remove_all(dir_, ec);
-  }
+  ~UndoNewDirectory();
   UndoNewDirectory(const UndoNewDirectory&) = delete;
   UndoNewDirectory& operator=(const UndoNewDirectory&) = delete;
   void disarm() { armed_ = false; }
@@ -32,6 +31,7 @@ class UndoNewDirectory {
 
  private:
   std::string dir_;
+  std::vector<std::filesystem::path> made_;  // the path's directories that did not exist, outer first
   bool created_ = false, armed_ = false;
 };
 

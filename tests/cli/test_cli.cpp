@@ -190,6 +190,16 @@ TEST(Cli, RefusedSettingsLeaveAnExistingOutputDirectoryAsItWas) {
                                "backend.bullet.dt=1.0 --out " + (d / "new").string());
   EXPECT_EQ(fresh.code, 2) << fresh.output;
   EXPECT_FALSE(fs::exists(d / "new"));
+  // The parents it had to make go too; and a directory reached through one of them (new/../old)
+  // had existed: it was removed with everything in it.
+  const std::string refused = " --set tablets.fill=0.05 --backend bullet --set backend.bullet.dt=1.0";
+  const Result deep = drumsim("run " + scene + refused + " --out " + (d / "n1/n2/n3").string());
+  EXPECT_EQ(deep.code, 2) << deep.output;
+  EXPECT_FALSE(fs::exists(d / "n1"));
+  const Result through = drumsim("run " + scene + refused + " --out " + (d / "n4/..").string());
+  EXPECT_EQ(through.code, 2) << through.output;
+  EXPECT_TRUE(fs::exists(d / "mine.txt"));
+  EXPECT_FALSE(fs::exists(d / "n4"));
 }
 
 // Trace ids with no tablet (a sweep may vary the count, so not an error): reported in
