@@ -4,6 +4,7 @@
 // The drum comes from the run's scene.resolved.toml (or --scene); camera, colour and size from
 // its [render] table unless given here. Built only with the renderer (DRUMSIM_HAVE_RENDER).
 #ifdef DRUMSIM_HAVE_RENDER
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -159,14 +160,38 @@ int run_render(const RenderArgs& a) {
   int frames = 0;
   const auto t_all = Clock::now();
 
+  // A frame the analysis cannot take (other tablets than the first frame's): name the file.
+  auto feed = [&](const Frame& f) {
+    try {
+      replay.feed(f);
+    } catch (const InputError& e) {
+      throw InputError(traj.string() + ": " + e.what());
+    }
+  };
+
   if (a.all) {
-    // Every frame, numbered from 0, into OUT (default RUN_DIR/render_<camera>).
+    // Every frame, numbered from 0, into OUT (default RUN_DIR/render_<camera>). On an error the
+    // frames written so far go again, and OUT too if this made it.
     const fs::path out = a.out.empty() ? dir / (std::string("render_") + cam) : fs::path(a.out);
-    ensure_output_dir(out.string());
+    UndoNewDirectory undo(out.string());
+    struct RemoveFrames {
+      const fs::path& out;
+      const int& frames;
+      bool keep = false;
+      ~RemoveFrames() {
+        if (keep) return;
+        std::error_code ec;
+        char name[32];
+        for (int k = 0; k < frames; ++k) {
+          std::snprintf(name, sizeof name, "frame_%06d.png", k);
+          fs::remove(out / name, ec);
+        }
+      }
+    } written{out, frames};
     const int level = a.png_level >= 0 ? a.png_level : kPngFastLevel;
     double t_first = NAN, t_last = NAN;
     read_trajectory_csv(traj.string(), [&](const Frame& f) {
-      replay.feed(f);
+      feed(f);
       auto t0 = Clock::now();
       const Image img = render_frame(renderer, scene, f, replay.current(), settings, speed_max);
       draw_s += seconds_since(t0);
@@ -190,6 +215,8 @@ int run_render(const RenderArgs& a) {
       encode_video((out / "frame_%06d.png").string(), fps, mp4, (out / "ffmpeg.log").string());
       if (!a.quiet) std::fprintf(stderr, "drumsim: wrote %s (%.3g frames/s)\n", mp4.c_str(), fps);
     }
+    written.keep = true;
+    undo.disarm();
   } else {
     // --out is the PNG file: checked before the trajectory is read and drawn (a directory, or
     // a missing parent, failed only at the rename, as a run failure).
@@ -199,6 +226,10 @@ int run_render(const RenderArgs& a) {
       if (fs::is_directory(o, ec))
         throw InputError("--out " + a.out + ": is a directory; --out names the PNG file (" +
                          "--all writes into a directory)");
+      std::string ext = o.extension().string();
+      for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      if (ext != ".png")  // (it overwrote trajectory.csv or scene.resolved.toml with a PNG)
+        throw InputError("--out " + a.out + ": --out names the PNG file, ending in .png");
       const fs::path parent = o.parent_path();
       if (!parent.empty() && !fs::is_directory(parent, ec))
         throw InputError("--out " + a.out + ": no directory " + parent.string());
@@ -207,7 +238,7 @@ int run_render(const RenderArgs& a) {
     std::optional<Frame> best;
     Coloring best_coloring;
     read_trajectory_csv(traj.string(), [&](const Frame& f) {
-      replay.feed(f);
+      feed(f);
       // Nearest; a tie (also when T is so far off that the differences round alike) goes to
       // the frame on T's side, so a T past the run gives the last frame, not the first.
       const double d = best ? std::abs(f.t - a.time) : 0;

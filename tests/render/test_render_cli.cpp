@@ -88,6 +88,42 @@ TEST(RenderCli, AnOutputPathThatCannotBeWrittenIsRefusedFirst) {
   EXPECT_NE(parent.output.find("no directory"), std::string::npos) << parent.output;
 }
 
+// --out for one frame must end in .png: `--out RUN/trajectory.csv` (or the scene) replaced the
+// run's own file with a PNG and exited 0.
+TEST(RenderCli, AnOutputThatIsNotAPngIsRefused) {
+  const fs::path d = fake_run("notpng");
+  const std::string before = drumsim::test::read_text(d / "trajectory.csv");
+  for (const char* f : {"trajectory.csv", "scene.resolved.toml", "x.jpg"}) {
+    const Result r = drumsim("render " + d.string() + " --out " + (d / f).string());
+    EXPECT_EQ(r.code, 2) << f << ": " << r.output;
+    EXPECT_NE(r.output.find("ending in .png"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(drumsim::test::read_text(d / "trajectory.csv"), before);
+  EXPECT_FALSE(fs::exists(d / "x.jpg"));
+  EXPECT_EQ(drumsim("render " + d.string() + " --out " + (d / "y.PNG").string()).code, 0);
+}
+
+// --all on a trajectory that fails part-way (the fourth frame has other tablets): exit 2, the
+// error names the file, and neither the frames drawn before nor the directory it made are left.
+TEST(RenderCli, AllFramesLeaveNothingBehindOnAnError) {
+  const fs::path d = fake_run("allbad");
+  {
+    std::ofstream(d / "trajectory.csv", std::ios::app)
+        << "0.15,7,0,-0.026,0,0,0,0,0,0,0,0.002\n";
+  }
+  const Result r = drumsim("render " + d.string() + " --all --out " + (d / "seq").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find((d / "trajectory.csv").string() + ": frame at t = 0.15"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(d / "seq"));
+  fs::create_directories(d / "mine");
+  std::ofstream(d / "mine" / "keep.txt") << "x";
+  EXPECT_EQ(drumsim("render " + d.string() + " --all --out " + (d / "mine").string()).code, 2);
+  EXPECT_TRUE(fs::exists(d / "mine" / "keep.txt"));
+  EXPECT_FALSE(fs::exists(d / "mine" / "frame_000000.png"));
+}
+
 TEST(RenderCli, AllFramesIntoADirectory) {
   const fs::path d = fake_run("all");
   const Result r =
