@@ -89,14 +89,16 @@ Command add_analyze_command(CLI::App& app) {
         const fs::path parent = fs::path(a->trajectory).parent_path();
         std::string out = a->out;
         if (out.empty()) out = (parent.empty() ? fs::path("analysis") : parent / "analysis").string();
-        // A run's own directory: its summary.json and tablets.csv would be replaced by this
-        // re-analysis (and its state hash and timings lost).
+        // A run's directory, this trajectory's or another's: its summary.json and tablets.csv
+        // would be replaced by this re-analysis (and its state hash and timings lost).
         std::error_code ec;
-        if (fs::equivalent(out, parent.empty() ? fs::path(".") : parent, ec) &&
-            fs::exists(fs::path(out) / "scene.resolved.toml", ec))
-          throw InputError("analyze --out " + out + ": that is the run's own directory, whose "
-                           "summary.json this would overwrite; leave --out out (" +
+        if (fs::exists(fs::path(out) / "scene.resolved.toml", ec)) {
+          const bool own = fs::equivalent(out, parent.empty() ? fs::path(".") : parent, ec);
+          throw InputError("analyze --out " + out + ": that is " +
+                           (own ? "the run's own directory" : "another run's directory") +
+                           ", whose summary.json this would overwrite; leave --out out (" +
                            (parent / "analysis").string() + ") or choose another");
+        }
         UndoNewDirectory undo(out);  // an error below leaves no empty directory
 
         CoatingAnalysis engine(scene);

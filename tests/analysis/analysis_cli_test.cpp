@@ -246,6 +246,12 @@ TEST(AnalysisCli, MisfitOptionsAndWindowsAreRefused) {
   EXPECT_EQ(run(analyze + " --out " + (dir / "run").string(), dir / "a.err", &err), 2) << err;
   EXPECT_NE(err.find("that is the run's own directory"), std::string::npos) << err;
   EXPECT_EQ(read_text(dir / "run" / "summary.json"), before);
+  // Nor another run's directory (it was overwritten, exit 0).
+  fs::create_directories(dir / "other");
+  fs::copy_file(dir / "run" / "scene.resolved.toml", dir / "other" / "scene.resolved.toml");
+  EXPECT_EQ(run(analyze + " --out " + (dir / "other").string(), dir / "a.err", &err), 2) << err;
+  EXPECT_NE(err.find("that is another run's directory"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "other" / "summary.json"));
   EXPECT_EQ(run(analyze, dir / "a.err", &err), 0) << err;  // the default: <run>/analysis
   EXPECT_TRUE(fs::exists(dir / "run" / "analysis" / "summary.json"));
 }
