@@ -97,13 +97,37 @@ std::uint64_t fingerprint_of(const Scene& scene) {
   return scene_fingerprint(scene_to_toml(anonymous));
 }
 
+// What a resumed run's summary.json reports of the run before its checkpoint: the scene's name
+// (scene.resolved.toml does not carry it) and the settling, which the resume does not repeat.
+void put_run_record(BlobWriter& w, const std::string& scene_name, const SettleReport& settle) {
+  w.put_string(scene_name);
+  w.put<std::uint8_t>(settle.performed);
+  w.put(settle.time);
+  w.put<std::uint8_t>(settle.at_rest);
+  w.put(settle.max_speed);
+  w.put(settle.fill_fraction);
+  w.put(settle.max_overlap_ratio);
+  w.put(settle.wall_s);
+}
+void get_run_record(BlobReader& r, std::string& scene_name, SettleReport& settle) {
+  scene_name = r.get_string();
+  settle.performed = r.get<std::uint8_t>() != 0;
+  settle.time = r.get<double>();
+  settle.at_rest = r.get<std::uint8_t>() != 0;
+  settle.max_speed = r.get<double>();
+  settle.fill_fraction = r.get<double>();
+  settle.max_overlap_ratio = r.get<double>();
+  settle.wall_s = r.get<double>();
+}
+
 // Writes DIR/checkpoint.bin at output.checkpoint_interval (and on demand when interrupted).
 class CheckpointObserver final : public RunObserver {
  public:
   CheckpointObserver(std::string path, double interval, std::uint64_t scene_hash,
-                     const Backend& backend, std::vector<RunObserver*> others)
+                     const Backend& backend, std::vector<RunObserver*> others,
+                     std::string scene_name, SettleReport settle)
       : path_(std::move(path)), interval_(interval), hash_(scene_hash), backend_(backend),
-        others_(std::move(others)) {}
+        others_(std::move(others)), scene_name_(std::move(scene_name)), settle_(settle) {}
   const char* name() const override { return "checkpoint"; }
   double interval() const override { return interval_; }
   void on_sample(const Model& m, const State& s) override {
@@ -117,6 +141,7 @@ class CheckpointObserver final : public RunObserver {
     w.put(hash_);
     w.put_string(std::string(backend_.name()));
     w.put(m.dt);
+    put_run_record(w, scene_name_, settle_);
     save_state(w, s);
     backend_.save(w);
     w.put<std::uint32_t>(static_cast<std::uint32_t>(others_.size()));
@@ -134,6 +159,8 @@ class CheckpointObserver final : public RunObserver {
   std::uint64_t hash_;
   const Backend& backend_;
   std::vector<RunObserver*> others_;
+  std::string scene_name_;
+  SettleReport settle_;
   int written_ = 0;
 };
 
@@ -195,6 +222,7 @@ std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prep
                      scene_path);
   backend = r.get_string();
   const double dt = r.get<double>();
+  get_run_record(r, scene.name, prepared.settle);
   const TabletSet tablets = read_initial_csv(dir + "/initial.csv");
   prepared.model = compile_model(scene, tablets.radius, dt);
   prepared.state = make_state(tablets);
@@ -282,7 +310,8 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   if (scene.output.checkpoint_interval > 0 && !checkpointable)
     throw InputError("output.checkpoint_interval: " + blocker + " cannot be checkpointed");
   CheckpointObserver checkpoint(dir + "/checkpoint.bin", scene.output.checkpoint_interval,
-                                fingerprint_of(scene), *backend, list);
+                                fingerprint_of(scene), *backend, list, scene.name,
+                                prepared.settle);
   if (checkpointable) list.push_back(&checkpoint);
 
   // Resume: restore state, backend and observers from the checkpoint, in the order saved.
@@ -292,6 +321,9 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
     if (r.get_string() != backend->name())
       throw InputError(dir + "/checkpoint.bin: written by another backend");
     r.get<double>();
+    std::string name;
+    SettleReport settle;
+    get_run_record(r, name, settle);
     load_state(r, state);
     if (state.n != model.n) throw InputError(dir + "/checkpoint.bin: tablet count differs");
     backend->init(model, state);
@@ -336,8 +368,11 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   summary["dt_auto"] = prepared.timestep.automatic;
   summary["dt_over_rayleigh"] = model.dt / prepared.timestep.rayleigh;
   summary["dt_over_contact_time"] = model.dt / prepared.timestep.contact_time;
-  summary["steps"] = stats.steps;
-  summary["simulated_s"] = stats.simulated_s;
+  // The whole rotation, also when resumed (rotation starts at step 0); the wall time and speed
+  // are this process's stepping.
+  summary["steps"] = state.step;
+  summary["simulated_s"] = static_cast<double>(state.step) * model.dt;
+  if (resume) summary["resumed_at_s"] = static_cast<double>(state.step - stats.steps) * model.dt;
   summary["wall_s"] = stats.wall_s;
   summary["particle_steps_per_s"] = stats.particle_steps_per_s;
   summary["threads"] = o.threads;

@@ -15,7 +15,9 @@
 
 namespace drumsim {
 
-inline constexpr std::uint32_t kCheckpointVersion = 2;  // 2: the DEM backend saves its tablet order
+// 2: the DEM backend saves its tablet order. 3: the run's record (scene name, settling) after
+// the time step, for the resumed run's summary.json.
+inline constexpr std::uint32_t kCheckpointVersion = 3;
 
 struct CheckpointHeader {
   std::uint64_t scene_hash = 0;

@@ -82,6 +82,15 @@ TEST_F(Checkpoint, KilledAndResumedRunIsBitIdentical) {
   EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
   EXPECT_TRUE(summary(d)["resumed"].get<bool>());
   EXPECT_EQ(read_text(d / "trajectory.csv"), read_text(ref_ / "trajectory.csv"));
+  // The summary tells the whole run, as the uninterrupted one does: it counted only the steps
+  // after the resume, called the run unsettled and named the scene "scene.resolved".
+  const auto resumed = summary(d), whole = summary(ref_);
+  for (const char* k : {"scene", "steps", "simulated_s", "settled", "settle_time_s",
+                        "settle_at_rest", "settled_fill_fraction"})
+    EXPECT_EQ(resumed[k], whole[k]) << k;
+  EXPECT_GT(resumed["settle_wall_s"].get<double>(), 0.0);  // (the first process's wall time)
+  EXPECT_GT(resumed["resumed_at_s"].get<double>(), 0.0);
+  EXPECT_LT(resumed["resumed_at_s"].get<double>(), whole["simulated_s"].get<double>());
 }
 
 TEST_F(Checkpoint, InterruptWritesACheckpointAndExitsCleanly) {
