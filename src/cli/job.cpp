@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -251,6 +252,18 @@ void remove_earlier_outputs(const std::string& dir) {
 }  // namespace
 
 void check_job_options(const JobOptions& o) {
+  // Before any settling: an unknown backend, or LIGGGHTS without its program, was found only
+  // when the backend was made, after the bed had settled.
+  if (std::string why = backend_unavailable(o.backend);
+      !why.empty() && !(o.backend == "liggghts" && o.export_only)) {
+    const std::vector<std::string> names = backend_names();
+    if (std::find(names.begin(), names.end(), o.backend) == names.end()) {
+      why += " (its backends:";
+      for (const std::string& b : names) why += " " + b;
+      why += ")";
+    }
+    throw InputError("--backend " + o.backend + ": " + why);
+  }
   if (o.backend != "liggghts" && (o.export_only || o.procs != 1 || o.keep_dumps))
     throw InputError("--procs, --export-only and --keep-dumps are for --backend liggghts");
 }

@@ -390,6 +390,25 @@ TEST(Cli, BadOptionExitsTwo) {
                   .output.find("--dt: expected a finite number > 0"),
               std::string::npos)
         << dt;
+  // An unknown backend, or LIGGGHTS without its program, is refused before the bed settles
+  // (it was found after settling; 3.2 M tablet-steps for the default scene), writing nothing.
+  const fs::path d = scratch("badbackend");
+  const std::string scene = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml";
+  const Result foo = drumsim("run " + scene + " --backend foo --out " + (d / "o").string());
+  EXPECT_EQ(foo.code, 2) << foo.output;
+  EXPECT_NE(foo.output.find("--backend foo: not built into this drumsim (its backends: dem"),
+            std::string::npos)
+      << foo.output;
+  EXPECT_EQ(foo.output.find("settled"), std::string::npos) << foo.output;
+  const Result lig = drumsim::test::run_drumsim(
+      "run " + scene + " --backend liggghts --out " + (d / "o").string(),
+      "DRUMSIM_LIGGGHTS=/nonexistent/liggghts");
+  EXPECT_EQ(lig.code, 2) << lig.output;
+  EXPECT_NE(lig.output.find("DRUMSIM_LIGGGHTS=/nonexistent/liggghts is not an executable"),
+            std::string::npos)
+      << lig.output;
+  EXPECT_EQ(lig.output.find("settled"), std::string::npos) << lig.output;
+  EXPECT_FALSE(fs::exists(d / "o"));
 }
 
 TEST(Cli, ShortRunWritesEveryOutput) {
