@@ -54,11 +54,17 @@ void CoatingAnalysis::add_frame(const FrameView& f) {
 
   // The first frame fixes the tablet set; later frames must match it.
   if (surface_.empty()) {
+    // (A dump with NUMBER OF ATOMS 0, or a CSV with an id twice, gave statistics of nothing, or
+    // of two rows for one tablet, with exit 0.)
+    if (f.n == 0) throw InputError("frame at t = " + std::to_string(f.t) + " s: no tablets");
+    std::map<int, int> index;
+    for (int i = 0; i < f.n; ++i)
+      if (!index.emplace(f.id[i], i).second)
+        throw InputError("frame at t = " + std::to_string(f.t) + " s: tablet id " +
+                         std::to_string(f.id[i]) + " appears twice");
     ids_.assign(f.id, f.id + f.n);
     events_.reset(f.n, spray_.threshold, analysis_.debounce);
     z_start_.assign(f.n, 0.0), z_end_.assign(f.n, 0.0), z_sum_.assign(f.n, 0.0);
-    std::map<int, int> index;
-    for (int i = 0; i < f.n; ++i) index.emplace(f.id[i], i);
     for (int id : analysis_.alpha_trace_ids) {
       const auto it = index.find(id);
       if (it == index.end())

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -119,7 +120,10 @@ class TomlReader final : public SchemaVisitor {
     v.clear();
     for (const toml::node& e : *a) {
       if (!e.is_integer()) fail(&e, key, "expected an array of integers");
-      v.push_back(static_cast<int>(*e.value<std::int64_t>()));
+      const std::int64_t x = *e.value<std::int64_t>();
+      if (x < INT32_MIN || x > INT32_MAX)  // (4294967296 wrapped to 0)
+        fail(&e, key, std::to_string(x) + " is not a tablet id (a 32-bit integer)");
+      v.push_back(static_cast<int>(x));
     }
   }
   void choice(const char* key, int& v, std::initializer_list<const char*> names,

@@ -80,5 +80,25 @@ TEST(CoatingAnalysis, ChangedTabletSetIsAnInputError) {
   EXPECT_THROW(a.add_frame(fr.at(0.0, 0)), InputError);  // time does not increase
 }
 
+// The first frame fixes the tablets: none, or an id twice, is an input error (a dump with
+// NUMBER OF ATOMS 0 or a CSV with a repeated id gave statistics of nothing, or two rows for one
+// tablet).
+TEST(CoatingAnalysis, AFirstFrameWithoutTabletsOrWithAnIdTwiceIsAnInputError) {
+  Frames fr;
+  FrameView empty = fr.at(0, 0);
+  empty.n = 0;
+  CoatingAnalysis a(beam_scene());
+  EXPECT_THROW(a.add_frame(empty), InputError);
+  fr.id[2] = 0;
+  CoatingAnalysis b(beam_scene());
+  try {
+    b.add_frame(fr.at(0, 0));
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tablet id 0 appears twice"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace drumsim
