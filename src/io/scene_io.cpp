@@ -606,7 +606,10 @@ Scene parse_scene(std::string_view text, const std::string& origin,
                      std::string(e.description()));
   }
   Scene scene = parse_tree(root, origin, overrides);
+  // The name is a directory name (runs/<name>): a file "...toml" gave "..", the working
+  // directory's parent.
   scene.name = std::filesystem::path(origin).stem().string();
+  if (scene.name.empty() || scene.name == "." || scene.name == "..") scene.name = "scene";
   return scene;
 }
 

@@ -216,6 +216,13 @@ TEST(Scene, BadOverrideNamesTheCommandLine) {
   EXPECT_NE(error_of("", {"drum.rpm=5\ndrum.rpm=7"}).find("spans lines"), std::string::npos);
 }
 
+// The scene's name names the default output directory, runs/<name>: never "." or "..".
+TEST(Scene, TheNameIsTheFileStemAndNeverADotDirectory) {
+  EXPECT_EQ(parse_scene("", "scenes/my_drum.toml").name, "my_drum");
+  EXPECT_EQ(parse_scene("", "x/...toml").name, "scene");
+  EXPECT_EQ(parse_scene("", "x/..toml").name, "scene");
+}
+
 TEST(Scene, MissingFileIsAnInputError) {
   EXPECT_THROW(load_scene("/nonexistent/scene.toml"), InputError);
 }
