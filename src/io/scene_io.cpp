@@ -524,6 +524,14 @@ void validate(Scene& s, const TomlReader& r) {
                   s.analysis.start, s.simulation.duration);
     fail("analysis.start", buf);
   }
+  // (it gave exit 0 with every fit field null)
+  if (s.analysis.cov_fit_start >= s.simulation.duration - s.analysis.start) {
+    std::snprintf(buf, sizeof buf,
+                  "%g s leaves the CoV fit no time: the analysed time (simulation.duration - "
+                  "analysis.start) is %g s",
+                  s.analysis.cov_fit_start, s.simulation.duration - s.analysis.start);
+    fail("analysis.cov_fit_start", buf);
+  }
   // (with a relative tolerance: 0.3 - 0.1 is 0.19999999999999998, and 0.2 s is fine there)
   if (s.output.sample_interval > (s.simulation.duration - s.analysis.start) * (1 + 1e-9)) {
     std::snprintf(buf, sizeof buf,

@@ -111,6 +111,10 @@ TEST(Scene, OutOfRangeValuesAreErrors) {
             std::string::npos);
   EXPECT_NE(error_of("[simulation]\ndt = -1e-4\n").find("simulation.dt"), std::string::npos);
   EXPECT_NE(error_of("[simulation]\nseed = -3\n").find("must be >= 0"), std::string::npos);
+  EXPECT_NE(error_of("[simulation]\nduration = 0.3\n[analysis]\ncov_fit_start = 100.0\n")
+                .find("key 'analysis.cov_fit_start': 100 s leaves the CoV fit no time"),
+            std::string::npos)
+      << error_of("[simulation]\nduration = 0.3\n[analysis]\ncov_fit_start = 100.0\n");
   // Trace ids past 32 bits wrapped (4294967296 -> 0) without a word.
   EXPECT_NE(error_of("[analysis]\nalpha_trace_ids = [1, 4294967296]\n")
                 .find("bad.toml:2: key 'analysis.alpha_trace_ids': 4294967296 is not a tablet id"),
