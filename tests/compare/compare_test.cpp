@@ -11,6 +11,7 @@
 #include <string>
 
 #include "common/files.h"
+#include "common/run_cli.h"
 
 using drumsim::test::read_text;
 
@@ -167,10 +168,11 @@ TEST(CompareCli, LiggghtsChecksAreMarkedNotRun) {
   const fs::path dir =
       fs::temp_directory_path() / ("drumsim_compare_liggghts_" + std::to_string(getpid()));
   fs::remove_all(dir);
-  ASSERT_EQ(run("compare " + std::string(DRUMSIM_SOURCE_DIR) +
-                "/scenes/small_drum.toml --backends dem,liggghts --out " + dir.string() +
-                " --set simulation.duration=0.05 --set simulation.settle=0.05"),
-            0);
+  const auto r0 = drumsim::test::run_drumsim(
+      "compare " + std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml --backends "
+      "dem,liggghts --out " + dir.string() +
+      " --set simulation.duration=0.05 --set simulation.settle=0.05");
+  ASSERT_EQ(r0.code, 0) << r0.output;
   const json r = json::parse(read_text(dir / "compare.json"));
   for (const json& c : r["checks"]) {
     EXPECT_TRUE(c["backends"]["liggghts"].value("not_run", false)) << c.dump();
