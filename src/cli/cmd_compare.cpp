@@ -149,7 +149,14 @@ Command add_compare_command(CLI::App& app) {
               if (k == 0) {
                 BackendOptions bopt;
                 bopt.bullet = scene.bullet;
-                for (const std::string& b : backends) make_backend(b, bopt)->check_settings(p.model);
+                for (const std::string& b : backends) {
+                  const auto backend = make_backend(b, bopt);
+                  backend->check_settings(p.model);
+                  // (run_job refuses it too, but only when that backend's turn comes)
+                  if (scene.output.checkpoint_interval > 0 && !backend->can_checkpoint())
+                    throw InputError("output.checkpoint_interval: the " + b +
+                                     " backend cannot be checkpointed");
+                }
                 undo.disarm();
               }
               for (const std::string& b : backends) {

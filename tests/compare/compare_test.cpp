@@ -149,15 +149,17 @@ TEST(CompareCli, SmallSceneWritesEveryFileAndField) {
 TEST(CompareCli, ABackendThatRefusesItsSettingsStopsCompareFirst) {
   const fs::path dir =
       fs::temp_directory_path() / ("drumsim_compare_refused_" + std::to_string(getpid()));
-  for (const char* dt : {"1e-12", "1"}) {
+  // And a checkpoint interval, which Bullet cannot honour (it was refused after the DEM run).
+  for (const char* set : {"backend.bullet.dt=1e-12", "backend.bullet.dt=1",
+                          "output.checkpoint_interval=0.02"}) {
     fs::remove_all(dir);
     EXPECT_EQ(run("compare " + std::string(DRUMSIM_SOURCE_DIR) +
                   "/scenes/small_drum.toml --backends dem,bullet --out " + dir.string() +
                   " --set simulation.duration=0.05 --set simulation.settle=0.05"
-                  " --set backend.bullet.dt=" + dt),
+                  " --set " + set),
               2)
-        << dt;
-    EXPECT_FALSE(fs::exists(dir)) << dt;
+        << set;
+    EXPECT_FALSE(fs::exists(dir)) << set;
   }
 }
 
