@@ -165,7 +165,8 @@ def sequences(study, rows, backend, metric, kind):
 
 
 def verdict(seqs, sign):
-    usable = [q for q in seqs if len(q[2]) >= 2]
+    # A sequence of zeros (no tablet sprayed in any of its runs) says nothing about a trend.
+    usable = [q for q in seqs if len(q[2]) >= 2 and any(y != 0 for _, y in q[2])]
     if not usable:
         return "no data", 0, 0, 0
     right = sum(1 for _, _, q in usable if (q[-1][1] - q[0][1]) * sign > 0)
@@ -179,8 +180,9 @@ def verdict(seqs, sign):
 def describe(seq, metric):
     unit = "°" if metric.endswith("_deg") else " s"
     (x0, y0), (x1, y1) = seq[0], seq[-1]
-    change = 100 * (y1 - y0) / y0 if y0 else math.nan
-    return f"{y0:.3g}→{y1:.3g}{unit} ({change:+.0f} %)"
+    if not y0:  # (printed "+nan %")
+        return f"{y0:.3g}→{y1:.3g}{unit} (from 0)"
+    return f"{y0:.3g}→{y1:.3g}{unit} ({100 * (y1 - y0) / y0:+.0f} %)"
 
 
 def write_trends(sweep, study, rows):

@@ -119,7 +119,7 @@ CoatingStats coating_stats(const EventCounter& c) {
 }
 
 double PowerLawFit::x_at(double target) const {
-  if (!ok || !(exponent < 0) || !(target > 0)) return NAN;
+  if (!ok || !(exponent < 0) || !(r2 >= kMinR2) || !(target > 0)) return NAN;
   return std::pow(target / prefactor, 1.0 / exponent);
 }
 

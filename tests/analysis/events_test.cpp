@@ -112,6 +112,14 @@ TEST(PowerLaw, RecoversExponentAndTargetTimes) {
   // A rising curve has no time to reach a lower target.
   for (double& v : y) v = 1 / v;
   EXPECT_TRUE(std::isnan(fit_power_law(x, y, 2.0, 10.0).x_at(0.1)));
+  // Nor does a fit that does not describe the data: a faint fall under noise (r^2 well below
+  // 0.9) extrapolated to 1e44 s.
+  for (int k = 0; k < 5000; ++k) y[k] = 1.5 - 1e-4 * x[k] + (k % 2 ? 0.05 : -0.05);
+  const PowerLawFit noisy = fit_power_law(x, y, 2.0, 10.0);
+  ASSERT_TRUE(noisy.ok);
+  EXPECT_LT(noisy.exponent, 0.0);
+  EXPECT_LT(noisy.r2, PowerLawFit::kMinR2);
+  EXPECT_TRUE(std::isnan(noisy.x_at(0.1)));
 }
 
 }  // namespace

@@ -267,6 +267,29 @@ TEST(Sweep, ListPrintsTheRunsInTheOrderTheyStart) {
   EXPECT_FALSE(fs::exists(d / "out"));
 }
 
+// trends.md on runs in which no tablet was sprayed (T_s = 0 all along a sequence): "no data",
+// not "does not hold", and no "+nan %" (plot_study.py's verdict and describe, run directly).
+TEST(Sweep, TrendsOfRunsThatSprayedNobodyAreNoData) {
+  const std::string script =
+      "import importlib.util as u\n"
+      "s = u.spec_from_file_location('p', '" + std::string(DRUMSIM_SOURCE_DIR) +
+      "/tools/plot_study.py')\n"
+      "m = u.module_from_spec(s); s.loader.exec_module(m)\n"
+      "assert m.verdict([('a', '', [(1, 0.0), (2, 0.0)])], 1)[0] == 'no data'\n"
+      "assert m.verdict([('a', '', [(1, 0.1), (2, 0.2)])], 1)[0] == 'holds'\n"
+      "assert 'nan' not in m.describe([(1, 0.0), (2, 0.0)], 'surface_time_mean_s')\n"
+      "print('ok')\n";
+  const fs::path d = fs::temp_directory_path() / "drumsim_trends_zero.py";
+  std::ofstream(d) << script;
+  FILE* p = popen(("/usr/bin/python3 " + d.string() + " 2>&1").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  std::array<char, 512> buf;
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  EXPECT_EQ(pclose(p), 0) << out;
+  EXPECT_EQ(out, "ok\n");
+}
+
 // A run's checkpoint that cannot be resumed (damaged, or of a changed study) is dropped and the
 // run starts over: that is a warning, also with --quiet (it was silent with -q).
 TEST(Sweep, ADroppedCheckpointIsWarnedAboutEvenQuietly) {
