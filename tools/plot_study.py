@@ -22,6 +22,7 @@ import os
 import sys
 
 EXIT_NO_MATPLOTLIB = 3
+EXIT_BAD_INPUT = 4  # study.json or results.csv not as drumsim sweep writes them
 
 # (summary field, symbol, axis label, file stem)
 METRICS = [
@@ -83,8 +84,19 @@ def factor_text(key, value):
 def load(sweep):
     with open(os.path.join(sweep, "study.json")) as f:
         study = json.load(f)
-    with open(os.path.join(sweep, "results.csv"), newline="") as f:
-        rows = [r for r in csv.DictReader(f) if r["status"] == "done"]
+    path = os.path.join(sweep, "results.csv")
+    rows = []
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        for r in reader:
+            # csv puts surplus fields under None and fills missing ones with None (a row cut
+            # off, or with extra commas): plotted as if whole, before.
+            if None in r or None in r.values():
+                n = sum(v is not None for k, v in r.items() if k is not None) + len(r.get(None, []))
+                raise ValueError(f"{path}: line {reader.line_num}: {n} fields where the header "
+                                 f"has {len(reader.fieldnames)}")
+            if r["status"] == "done":
+                rows.append(r)
     return study, rows
 
 
@@ -356,8 +368,19 @@ def main():
         print(__doc__, file=sys.stderr)
         return 2
     sweep = sys.argv[1]
-    study, rows = load(sweep)
-    write_trends(sweep, study, rows)
+    try:
+        study, rows = load(sweep)
+        write_trends(sweep, study, rows)
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
+        # A damaged sweep directory: one line naming it, not a traceback.
+        what = f"no field {e}" if isinstance(e, KeyError) else str(e)
+        print(f"plot_study.py: {sweep}: study.json or results.csv is not as drumsim sweep "
+              f"writes it: {what}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    plots_dir = os.path.join(sweep, "plots")
+    if os.path.exists(plots_dir) and not os.path.isdir(plots_dir):
+        print(f"plot_study.py: {plots_dir}: exists and is not a directory", file=sys.stderr)
+        return EXIT_BAD_INPUT
     try:
         import matplotlib
         matplotlib.use("Agg")

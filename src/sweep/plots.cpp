@@ -16,14 +16,15 @@ namespace drumsim {
 namespace {
 
 // Exit code of tools/plot_study.py when matplotlib cannot be imported.
-constexpr int kScriptNoMatplotlib = 3;
+constexpr int kScriptNoMatplotlib = 3, kScriptBadInput = 4;
 
 std::string env_or(const char* name, const std::string& fallback) {
   const char* v = std::getenv(name);
   return v && *v ? v : fallback;
 }
 
-// Runs argv, stdout and stderr to our stderr (or /dev/null); returns the exit code or -1.
+// Runs argv, stdout and stderr to our stderr (quiet: stdout to /dev/null; the script's errors
+// still show); returns the exit code or -1.
 int run(const std::vector<std::string>& args, bool quiet) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -32,7 +33,6 @@ int run(const std::vector<std::string>& args, bool quiet) {
   posix_spawn_file_actions_init(&fa);
   if (quiet) {
     posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
   } else {
     posix_spawn_file_actions_adddup2(&fa, 2, 1);
   }
@@ -65,6 +65,9 @@ PlotResult make_plots(const std::string& sweep_dir, bool quiet) {
     return {PlotStatus::kNoMatplotlib,
             python + " cannot import matplotlib: install it (apt-get install python3-matplotlib) "
                      "and rerun with: drumsim sweep --plots-only " + sweep_dir};
+  if (code == kScriptBadInput)
+    return {PlotStatus::kBadInput, "the sweep directory " + sweep_dir +
+                                       " is damaged (the reason is on the line above)"};
   return {PlotStatus::kFailed, script + " failed (exit code " + std::to_string(code) + ")"};
 }
 

@@ -7,7 +7,7 @@
 
 namespace drumsim {
 
-enum class PlotStatus { kOk, kNoPython, kNoMatplotlib, kFailed };
+enum class PlotStatus { kOk, kNoPython, kNoMatplotlib, kBadInput, kFailed };
 
 struct PlotResult {
   PlotStatus status = PlotStatus::kOk;

@@ -332,6 +332,36 @@ TEST(Sweep, PlotsOnlyOnDamagedFilesNamesTheFile) {
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("results.csv: line 1: not the results header"), std::string::npos)
       << r.output;
+  // What the script itself finds, also with -q (a traceback, or plots drawn from a cut-off
+  // row, before): a row cut short or with extra fields, a study.json without its name, a file
+  // where plots/ goes.
+  const std::string header = "case,series,backend,seed,status,dir,error\n";
+  const std::string study = "{\"name\": \"s\", \"seeds\": [1], \"backends\": [\"dem\"], "
+                            "\"series\": []}";
+  struct Damage {
+    std::string study, results, expect;
+  };
+  const Damage damages[] = {
+      {study, header + "a,b,dem,1,done\n", "results.csv: line 2: 5 fields where the header has 7"},
+      {study, header + "a,b,dem,1,done,d,,x\n", "results.csv: line 2: 8 fields where the header has 7"},
+      {"{\"series\": []}", header, "is not as drumsim sweep writes it: no field 'name'"},
+  };
+  for (const Damage& x : damages) {
+    std::ofstream(d / "study.json") << x.study;
+    std::ofstream(d / "results.csv") << x.results;
+    const Result bad = drumsim("sweep -q --plots-only " + d.string());
+    EXPECT_EQ(bad.code, 2) << bad.output;
+    EXPECT_NE(bad.output.find(x.expect), std::string::npos) << bad.output;
+    EXPECT_EQ(bad.output.find("Traceback"), std::string::npos) << bad.output;
+  }
+  std::ofstream(d / "study.json") << study;
+  std::ofstream(d / "results.csv") << header;
+  fs::remove_all(d / "plots");
+  std::ofstream(d / "plots") << "a file";
+  const Result file = drumsim("sweep -q --plots-only " + d.string());
+  EXPECT_EQ(file.code, 2) << file.output;
+  EXPECT_NE(file.output.find("plots: exists and is not a directory"), std::string::npos)
+      << file.output;
 }
 
 TEST(Sweep, BadStudyExitsTwoAndWritesNothing) {
