@@ -60,16 +60,21 @@ void check_step_count(const Scene& scene, const char* key, double value, double 
   if (ts.automatic)
     std::snprintf(from, sizeof from, " (dt \"auto\": the Hertz contact time at %.3g m/s)",
                   ts.v_ref);
+  // With tablets.initial, the sizes and speeds that set it are that file's.
+  const std::string tablets = scene.tablets.initial.empty()
+                                  ? std::string("the tablets' size")
+                                  : "the tablets' sizes and speeds in tablets.initial (" +
+                                        scene.tablets.initial + ")";
+  const std::string causes = ts.automatic ? "what sets the contact time: " + tablets +
+                                                ", material.*.youngs_modulus, and the impact "
+                                                "speed (world.gravity, drum.rpm)"
+                                          : std::string("simulation.dt");
   char buf[640];
   std::snprintf(buf, sizeof buf,
                 "%s = %g s%s is %.3g steps of dt = %.3g s%s; the limit is %.0e steps. Check %s "
-                "and %s.",
-                key, value, span, steps, ts.dt, from, kMaxSteps, key,
-                ts.automatic ? "what sets the contact time: the tablets' size, "
-                               "material.*.youngs_modulus, and the impact speed (world.gravity, "
-                               "drum.rpm)"
-                             : "simulation.dt");
-  throw InputError(where(scene, key) + buf);
+                "and ",
+                key, value, span, steps, ts.dt, from, kMaxSteps, key);
+  throw InputError(where(scene, key) + buf + causes + ".");
 }
 
 TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& radius,

@@ -152,6 +152,16 @@ TEST(Cli, RunsOfAbsurdlyManyStepsAreRefusedNamingTheKey) {
     EXPECT_FALSE(fs::exists(d / "out")) << set;
     fs::remove_all(d / "out");
   }
+  // Tablets from a file: the message points at the file's sizes (it said "the tablets' size",
+  // as if tablets.diameter had set them).
+  write(d / "tiny.csv", "id,x,y,z,vx,vy,vz,wx,wy,wz,r\n0,0,-0.02,0,0,0,0,0,0,0,1e-300\n");
+  const Result r = drumsim("run " + scene + " --set tablets.initial=" + (d / "tiny.csv").string() +
+                           " --out " + (d / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("the tablets' sizes and speeds in tablets.initial (" +
+                          (d / "tiny.csv").string() + ")"),
+            std::string::npos)
+      << r.output;
 }
 
 // compare runs seeds seed .. seed + K - 1: past 2^63 - 1 its scene.resolved.toml could not be
