@@ -161,6 +161,11 @@ class TomlReader final : public SchemaVisitor {
     for (auto&& [k, node] : t) {
       const std::string name(k.str());
       const std::string full = prefix.empty() ? name : prefix + "." + name;
+      // A quoted key with a dot is one key of that name, never a path ("drum.rpm" = 5 beside
+      // [drum] rpm = 50 was taken for the used drum.rpm and ignored).
+      if (name.find('.') != std::string::npos)
+        fail_at(&node, full, "unknown key: a quoted key with a dot names one key, not a path; "
+                             "write it unquoted or in its table");
       const auto known_here = known_.find(prefix.empty() ? "" : prefix + ".");
       if (!used_.count(full) && !(known_here != known_.end() && known_here->second.count(name))) {
         std::string hint;

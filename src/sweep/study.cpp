@@ -138,6 +138,10 @@ void flatten(const StudyReader& r, const toml::table& t, const std::string& pref
     }
     const std::string value = value_text(node);
     if (value.empty()) r.fail(&node, path + "." + key, "expected a scene value");
+    // "drum.length" = 0.02 and drum.length = 0.03 (or [set.drum]) in one table: the first won.
+    for (const StudySetting& x : out)
+      if (x.key == key && x.where.rfind("command line", 0) != 0)
+        r.fail(&node, path + "." + key, "given twice (also at " + x.where + ")");
     out.push_back({key, value, r.where(&node)});
   }
 }
@@ -385,6 +389,11 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
       r.check_unknown(at, ap);
       for (const StudyAxis& other : s.vary)
         if (other.key == axis.key) r.fail(&at, ap + ".key", "'" + axis.key + "' is varied twice");
+      // (the varied values silently won over the series' own setting)
+      for (const StudySetting& x : s.set)
+        if (x.key == axis.key)
+          r.fail(&at, ap + ".key", "'" + axis.key + "' is varied and also set by the series (" +
+                                       x.where + ")");
       varied.insert(axis.key);
       s.vary.push_back(std::move(axis));
     }

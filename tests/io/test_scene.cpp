@@ -93,6 +93,16 @@ TEST(Scene, UnknownKeyNamesFileLineKeyAndSuggestion) {
   EXPECT_NE(e.find("did you mean 'drum.diameter'"), std::string::npos) << e;
 }
 
+// A quoted key with a dot is one key of that name: unknown, also beside the real key (it was
+// taken for the used drum.rpm and ignored).
+TEST(Scene, AQuotedKeyWithADotIsUnknown) {
+  for (const char* text : {"\"drum.rpm\" = 5.0\n", "\"drum.rpm\" = 5.0\n[drum]\nrpm = 50.0\n"})
+    EXPECT_NE(error_of(text).find("bad.toml:1: key 'drum.rpm': unknown key: a quoted key with a "
+                                  "dot"),
+              std::string::npos)
+        << error_of(text);
+}
+
 TEST(Scene, UnknownTableIsAnError) {
   const std::string e = error_of("[drumm]\nrpm = 3.0\n");
   EXPECT_NE(e.find("bad.toml:1"), std::string::npos) << e;

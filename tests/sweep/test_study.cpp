@@ -184,6 +184,28 @@ TEST(Study, AVariedKeyCannotBeSetForTheWholeStudy) {
       << e;
 }
 
+// A key given twice in one [set] (quoted "drum.length" and dotted drum.length: the first won),
+// or varied and also set by its own series (the varied values won), is an error.
+TEST(Study, AKeyGivenTwiceOrVariedAndSetIsAnError) {
+  const std::string twice = write_study("set_twice", "[set]\n\"drum.length\" = 0.02\n"
+                                                     "drum.length = 0.03\n" + std::string(kTwoByTwo));
+  EXPECT_NE(error_of(twice).find("key 'set.drum.length': given twice (also at "),
+            std::string::npos)
+      << error_of(twice);
+  const std::string both = write_study("set_and_vary", R"(
+[[series]]
+name = "x"
+set = { "drum.rpm" = 5.0 }
+[[series.vary]]
+key = "drum.rpm"
+values = [50.0, 60.0]
+)");
+  EXPECT_NE(error_of(both).find("key 'series[0].vary[0].key': 'drum.rpm' is varied and also set "
+                                "by the series"),
+            std::string::npos)
+      << error_of(both);
+}
+
 TEST(Study, StructuralErrors) {
   EXPECT_NE(error_of(write_study("noseries", "")).find("expected one or more [[series]]"),
             std::string::npos);
