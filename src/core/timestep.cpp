@@ -94,6 +94,27 @@ TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& ra
   const double tc_wall = hertz_contact_time(m, r_min, tw.e_star, info.v_ref);
   info.contact_time = std::min(tc_pair, tc_wall);
 
+  // A tablet resting on a wall under its own weight, Hertz: m g = 4/3 E* sqrt(R) d^(3/2). When
+  // that overlap already passes the guard, no time step helps (density 1e12 ran into the guard
+  // at step 1 and suggested a dt that failed too): the tablets are too heavy for their
+  // stiffness. (The default scene: 2 % of the radius; a bed's bottom layer carries a few times
+  // one tablet's weight.)
+  const double g = std::sqrt(dot(scene.world.gravity, scene.world.gravity));
+  const double rest = std::pow(3 * m * g / (4 * tw.e_star * std::sqrt(r_min)), 2.0 / 3.0) / r_min;
+  if (rest > scene.contact.max_overlap) {
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "a tablet resting on the wall would overlap it by %.3g %% of its radius under "
+                  "its own weight (limit contact.max_overlap = %.0f %%): the tablets are too "
+                  "heavy for their stiffness (material.tablet.density, material.*.youngs_modulus, "
+                  "world.gravity)",
+                  100 * rest, 100 * scene.contact.max_overlap);
+    throw InputError(where_given(scene, {"material.tablet.density",
+                                         "material.tablet.youngs_modulus",
+                                         "material.wall.youngs_modulus", "world.gravity"}) +
+                     buf);
+  }
+
   const double dt_auto =
       std::min(kAutoRayleighFraction * info.rayleigh, info.contact_time / kAutoStepsPerContact);
   if (scene.simulation.dt <= 0) {

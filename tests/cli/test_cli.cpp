@@ -135,7 +135,9 @@ TEST(Cli, RunsOfAbsurdlyManyStepsAreRefusedNamingTheKey) {
       {"simulation.dt=1e-300", "simulation.duration = 10 s is 1e+301 steps of dt = 1e-300 s",
        "command line (--set simulation.dt): "},
       {"material.tablet.youngs_modulus=1e300", "youngs_modulus", "yamane1995.toml: "},
-      {"world.gravity=[0.0,-1e300,0.0]", "world.gravity", "yamane1995.toml: "},
+      // (now refused before the step count: under that weight a tablet sinks into the wall)
+      {"world.gravity=[0.0,-1e300,0.0]", "too heavy for their stiffness",
+       "command line (--set world.gravity): "},
       {"simulation.settle=1e300", "simulation.settle = 1e+300 s (up to 1e+301 s)",
        "command line (--set simulation.settle): "},
       {"backend.bullet.dt=1e-12", "backend.bullet.dt = 1e-12 s is too short", ""},
@@ -152,6 +154,16 @@ TEST(Cli, RunsOfAbsurdlyManyStepsAreRefusedNamingTheKey) {
     EXPECT_FALSE(fs::exists(d / "out")) << set;
     fs::remove_all(d / "out");
   }
+  // Tablets so heavy for their stiffness that one resting on the wall overlaps it past the
+  // guard: no time step helps (the run failed at step 1 and suggested a dt that failed too).
+  const Result heavy = drumsim("run " + scene + " --set material.tablet.density=1e12 --out " +
+                               (d / "out").string());
+  EXPECT_EQ(heavy.code, 2) << heavy.output;
+  EXPECT_NE(heavy.output.find("command line (--set material.tablet.density): a tablet resting on "
+                              "the wall would overlap it by"),
+            std::string::npos)
+      << heavy.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
   // Tablets from a file: the message points at the file's sizes (it said "the tablets' size",
   // as if tablets.diameter had set them).
   write(d / "tiny.csv", "id,x,y,z,vx,vy,vz,wx,wy,wz,r\n0,0,-0.02,0,0,0,0,0,0,0,1e-300\n");
