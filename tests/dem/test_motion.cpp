@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/blob.h"
 #include "dem_fixture.h"
 
 namespace drumsim::test {
@@ -189,6 +190,53 @@ TEST(Motion, ObliqueSlidingImpactObeysCoulomb) {
     const double w_out = -2.5 * mu * (1 + e) * vn / kR;
     EXPECT_NEAR(sim.w(0).z, w_out, 0.01 * std::abs(w_out));
   }
+}
+
+}  // namespace
+}  // namespace drumsim::test
+
+namespace drumsim::test {
+namespace {
+
+// init() computes the forces of the initial state for the first half kick; it used to run the
+// contact law at the step's dt, which integrates the slip: every touching contact's spring
+// started a step ahead (v_s dt), before the first step added its own. A tablet pressed 5 % of
+// its radius into a plane, slipping at 1 mm/s (sticking: the dashpot force is far below the
+// Coulomb limit, which would set the spring): the springs after init are those given (zero for
+// a new contact), read back from the backend's checkpoint blob (save(): max overlap, order,
+// orientations, force, torque, wall springs, ...).
+TEST(Springs, InitDoesNotAdvanceTheTangentialSprings) {
+  Scene s = bare_scene(0.9, 0.3);
+  s.planes.push_back({{0, 0, 0}, {0, 1, 0}});
+  const double r = 0.002, overlap = 1e-4, v = 1e-3, dt = 1e-5;
+  Sim sim(s, tablets({{0, r - overlap, 0}}, {{v, 0, 0}}, r), dt);
+  BlobWriter w;
+  sim.backend->save(w);
+  BlobReader in(w.bytes().data(), w.bytes().size(), "dem blob");
+  in.get<double>();
+  std::vector<int> order;
+  in.get_vector(order);
+  std::vector<double> quat, force, torque, wall_springs;
+  in.get_vector(quat);
+  in.get_vector(force);
+  in.get_vector(torque);
+  in.get_vector(wall_springs);
+  ASSERT_EQ(wall_springs.size(), 3u * sim.model.wall_count());
+  for (double c : wall_springs) EXPECT_EQ(c, 0.0);
+  EXPECT_LT(force[0], 0.0);  // the dashpot alone resists the slip at first
+  // The first step does integrate it: v dt, within 1 %.
+  sim.step(1);
+  BlobWriter w1;
+  sim.backend->save(w1);
+  BlobReader in1(w1.bytes().data(), w1.bytes().size(), "dem blob");
+  in1.get<double>();
+  in1.get_vector(order);
+  in1.get_vector(quat);
+  in1.get_vector(force);
+  in1.get_vector(torque);
+  in1.get_vector(wall_springs);
+  const double plane_slot = 3 * 3;  // slots 0-2: cylinder and end walls; 3: the plane
+  EXPECT_NEAR(wall_springs[plane_slot], v * dt, 0.01 * v * dt);
 }
 
 }  // namespace

@@ -258,9 +258,13 @@ class DemBackend final : public Backend {
     size_scratch();
     barrier_.reset(1);
     rebuild(0, 1);
-    // The first step's half kick needs the forces of the initial state.
+    // The first step's half kick needs the forces of the initial state, with the springs as
+    // they are: evaluated at dt = 0 (the contact law integrates the slip over dt, and at m_.dt
+    // every spring of a touching contact started a step ahead; 2026-12-16 review).
+    Model now = m_;
+    now.dt = 0;
     ThreadFlags flags;
-    sweep(m_, w_, 0, Sweep::kForces, 0, w_.step, flags);
+    sweep(now, w_, 0, Sweep::kForces, 0, w_.step, flags);
   }
 
   // The caller's state in, n_steps on the backend's own (spatially sorted) copy, and back out.
