@@ -7,10 +7,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <numeric>
 
 #include "backends/backend.h"
+#include "core/blob.h"
 #include "backends/liggghts/deck.h"
 #include "cli/observers.h"
 #include "core/error.h"
@@ -98,9 +101,21 @@ std::uint64_t fingerprint_of(const Scene& scene) {
   return scene_fingerprint(scene_to_toml(anonymous));
 }
 
+// FNV-1a of a file's bytes (0 when unreadable): initial.csv as the run wrote it, so that a
+// resume can tell that the packing it reads is the one the run started from.
+std::uint64_t file_fingerprint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) return 0;
+  return fnv1a(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
+}
+
 // What a resumed run's summary.json reports of the run before its checkpoint: the scene's name
-// (scene.resolved.toml does not carry it) and the settling, which the resume does not repeat.
-void put_run_record(BlobWriter& w, const std::string& scene_name, const SettleReport& settle) {
+// (scene.resolved.toml does not carry it) and the settling, which the resume does not repeat;
+// and initial.csv's fingerprint (an edited one resumed with other radii, exit 0).
+void put_run_record(BlobWriter& w, const std::string& scene_name, const SettleReport& settle,
+                    std::uint64_t packing) {
+  w.put(packing);
   w.put_string(scene_name);
   w.put<std::uint8_t>(settle.performed);
   w.put(settle.time);
@@ -110,7 +125,9 @@ void put_run_record(BlobWriter& w, const std::string& scene_name, const SettleRe
   w.put(settle.max_overlap_ratio);
   w.put(settle.wall_s);
 }
-void get_run_record(BlobReader& r, std::string& scene_name, SettleReport& settle) {
+void get_run_record(BlobReader& r, std::string& scene_name, SettleReport& settle,
+                    std::uint64_t& packing) {
+  packing = r.get<std::uint64_t>();
   scene_name = r.get_string();
   settle.performed = r.get<std::uint8_t>() != 0;
   settle.time = r.get<double>();
@@ -142,7 +159,7 @@ class CheckpointObserver final : public RunObserver {
     w.put(hash_);
     w.put_string(std::string(backend_.name()));
     w.put(m.dt);
-    put_run_record(w, scene_name_, settle_);
+    put_run_record(w, scene_name_, settle_, packing_);
     save_state(w, s);
     backend_.save(w);
     w.put<std::uint32_t>(static_cast<std::uint32_t>(others_.size()));
@@ -162,6 +179,11 @@ class CheckpointObserver final : public RunObserver {
   std::vector<RunObserver*> others_;
   std::string scene_name_;
   SettleReport settle_;
+
+ public:
+  std::uint64_t packing_ = 0;  // initial.csv's fingerprint, once written (or resumed)
+
+ private:
   int written_ = 0;
 };
 
@@ -223,7 +245,11 @@ std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prep
                      scene_path);
   backend = r.get_string();
   const double dt = r.get<double>();
-  get_run_record(r, scene.name, prepared.settle);
+  std::uint64_t packing = 0;
+  get_run_record(r, scene.name, prepared.settle, packing);
+  if (file_fingerprint(dir + "/initial.csv") != packing)
+    throw InputError(dir + "/initial.csv: not the packing this run started from (changed since "
+                     "it was written): it cannot be resumed");
   const TabletSet tablets = read_initial_csv(dir + "/initial.csv");
   prepared.model = compile_model(scene, tablets.radius, dt);
   prepared.state = make_state(tablets);
@@ -277,12 +303,14 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   State state = prepared.state;
   // The scene and the packing, once the setup below has accepted them: a resume needs them, and
   // they document a run that fails while rotating.
+  std::uint64_t packing = 0;  // initial.csv's fingerprint, once written
   auto write_scene_and_packing = [&] {
     undo.disarm();
     if (resume) return;
     if (!undo.created()) remove_earlier_outputs(dir);
     write_file_atomic(dir + "/scene.resolved.toml", scene_to_toml(scene));
     write_initial_csv(dir + "/initial.csv", prepared.state, prepared.model);
+    packing = file_fingerprint(dir + "/initial.csv");
   };
 
   // Observers before the backend: LIGGGHTS dumps exactly where they will sample.
@@ -336,7 +364,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
     r.get<double>();
     std::string name;
     SettleReport settle;
-    get_run_record(r, name, settle);
+    get_run_record(r, name, settle, checkpoint.packing_);
     load_state(r, state);
     if (state.n != model.n) throw InputError(dir + "/checkpoint.bin: tablet count differs");
     backend->init(model, state);
@@ -352,6 +380,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
     if (!r.at_end()) throw InputError(dir + "/checkpoint.bin: trailing data");
   }
   write_scene_and_packing();
+  if (!resume) checkpoint.packing_ = packing;
 
   RunOptions ropt;
   ropt.progress = o.progress && !o.quiet;

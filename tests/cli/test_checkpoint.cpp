@@ -103,6 +103,25 @@ TEST_F(Checkpoint, InterruptWritesACheckpointAndExitsCleanly) {
   EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
 }
 
+// An initial.csv edited after the checkpoint (another radius) is refused: it resumed with the
+// new radii and exit 0, the results silently different.
+TEST_F(Checkpoint, AResumeRefusesAnEditedInitialCsv) {
+  const fs::path d = fs::temp_directory_path() / "drumsim_ckpt_edited";
+  fs::remove_all(d);
+  const pid_t pid = spawn_drumsim(run_args(d));
+  signal_after_checkpoint(pid, d, SIGINT);
+  ASSERT_EQ(wait_exit(pid), 130);
+  std::string csv = read_text(d / "initial.csv");
+  const std::size_t line2 = csv.find('\n') + 1, comma = csv.rfind(',', csv.find('\n', line2));
+  csv.replace(comma + 1, csv.find('\n', line2) - comma - 1, "0.0021");  // tablet 0's radius
+  std::ofstream(d / "initial.csv") << csv;
+  const auto r = drumsim::test::run_drumsim("run --resume " + d.string() + " --quiet");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("initial.csv: not the packing this run started from"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(d / "summary.json"));
+}
+
 // A backend that cannot checkpoint (Bullet), interrupted: exit 130, and the partial trajectory
 // (of no use without a checkpoint) is removed, not left as trajectory.csv.tmp.
 TEST(Interrupt, WithoutACheckpointLeavesNoPartialFiles) {
