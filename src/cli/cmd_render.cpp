@@ -160,6 +160,21 @@ int run_render(const RenderArgs& a) {
   int frames = 0;
   const auto t_all = Clock::now();
 
+  // The run's own pictures (final.png, frames/) are not render's to replace: --out onto them
+  // overwrote them with other sizes and times, exit 0.
+  {
+    std::error_code ec;
+    const fs::path run_dir = fs::weakly_canonical(dir, ec);
+    const fs::path target = a.out.empty() ? fs::path() : fs::weakly_canonical(a.out, ec);
+    const fs::path frames_dir = run_dir / "frames";
+    const bool onto_frames = !target.empty() && (target == frames_dir || target.parent_path() == frames_dir);
+    const bool onto_final = !target.empty() && target == run_dir / "final.png";
+    if (onto_frames || onto_final)
+      throw InputError("--out " + a.out + ": that is the run's own " +
+                       (onto_final ? std::string("final.png") : std::string("frames/")) +
+                       ", which render does not replace; choose another name");
+  }
+
   // A frame the analysis cannot take (other tablets than the first frame's): name the file.
   auto feed = [&](const Frame& f) {
     try {

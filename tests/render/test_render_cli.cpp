@@ -101,6 +101,19 @@ TEST(RenderCli, AnOutputThatIsNotAPngIsRefused) {
   EXPECT_EQ(drumsim::test::read_text(d / "trajectory.csv"), before);
   EXPECT_FALSE(fs::exists(d / "x.jpg"));
   EXPECT_EQ(drumsim("render " + d.string() + " --out " + (d / "y.PNG").string()).code, 0);
+  // Nor the run's own pictures, which it overwrote with other sizes and times.
+  fs::create_directories(d / "frames");
+  write(d / "final.png", "the run's");
+  write(d / "frames" / "frame_000000.png", "the run's");
+  for (const std::string& out : {std::string(" --out ") + (d / "final.png").string(),
+                                 " --out " + (d / "frames" / "frame_000000.png").string(),
+                                 " --all --out " + (d / "frames").string()}) {
+    const Result r = drumsim("render " + d.string() + out);
+    EXPECT_EQ(r.code, 2) << out << ": " << r.output;
+    EXPECT_NE(r.output.find("which render does not replace"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(drumsim::test::read_text(d / "final.png"), "the run's");
+  EXPECT_EQ(drumsim::test::read_text(d / "frames" / "frame_000000.png"), "the run's");
 }
 
 // --all on a trajectory that fails part-way (the fourth frame has other tablets): exit 2, the
