@@ -158,6 +158,28 @@ static void check_sweep_files(const std::string& dir) {
     throw InputError(csv_path + ": line 1: not the results header (case,series,backend,...)");
 }
 
+// --out must be this study's directory or a new one: into another study's sweep it rewrote
+// study.json and results.csv (the other's runs left unlisted beside them), exit 0; a run's or
+// a compare's directory took the sweep's files too.
+static void check_sweep_out(const std::string& out, const Study& study) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(out + "/scene.resolved.toml", ec))
+    throw InputError("--out " + out + ": a run's directory; a sweep needs one of its own");
+  if (fs::exists(out + "/compare.json", ec))
+    throw InputError("--out " + out + ": a compare directory; a sweep needs one of its own");
+  std::ifstream in(out + "/study.json");
+  if (!in) return;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  const std::string name = j.is_object() && j.contains("name") && j["name"].is_string()
+                               ? j["name"].get<std::string>()
+                               : std::string();
+  if (name != study.name)
+    throw InputError("--out " + out + ": holds the sweep of " +
+                     (name.empty() ? std::string("something else") : "study '" + name + "'") +
+                     ", not of '" + study.name + "'; choose another directory");
+}
+
 Command add_sweep_command(CLI::App& app) {
   struct Args {
     std::string study, out, plots_only;
@@ -224,6 +246,7 @@ Command add_sweep_command(CLI::App& app) {
               list_runs(study, selected, out);
               return static_cast<int>(kExitOk);
             }
+            check_sweep_out(out, study);
             ensure_output_dir(out);
             const DirectoryLock lock(out);
             if (!a->quiet)

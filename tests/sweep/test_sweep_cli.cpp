@@ -290,6 +290,28 @@ TEST(Sweep, TrendsOfRunsThatSprayedNobodyAreNoData) {
   EXPECT_EQ(out, "ok\n");
 }
 
+// --out into another study's sweep (it rewrote study.json and results.csv, exit 0), or into a
+// run's directory, is refused; the same study again reuses its runs.
+TEST(Sweep, AnotherStudysDirectoryIsRefused) {
+  const fs::path d = tiny_study("otherstudy", 0.05);
+  fs::copy_file(d / "tiny.toml", d / "other.toml");
+  const std::string out = (d / "out").string();
+  ASSERT_EQ(drumsim("sweep " + (d / "tiny.toml").string() + " -q --no-plots --out " + out).code, 0);
+  const std::string before = read_text(d / "out" / "study.json");
+  const Result other = drumsim("sweep " + (d / "other.toml").string() + " -q --no-plots --out " + out);
+  EXPECT_EQ(other.code, 2) << other.output;
+  EXPECT_NE(other.output.find("holds the sweep of study 'tiny', not of 'other'"), std::string::npos)
+      << other.output;
+  EXPECT_EQ(read_text(d / "out" / "study.json"), before);
+  EXPECT_EQ(drumsim("sweep " + (d / "tiny.toml").string() + " -q --no-plots --out " + out).code, 0);
+  fs::create_directories(d / "run");
+  std::ofstream(d / "run" / "scene.resolved.toml") << "";
+  const Result run = drumsim("sweep " + (d / "tiny.toml").string() + " -q --no-plots --out " +
+                             (d / "run").string());
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_NE(run.output.find("a run's directory"), std::string::npos) << run.output;
+}
+
 // A run's checkpoint that cannot be resumed (damaged, or of a changed study) is dropped and the
 // run starts over: that is a warning, also with --quiet (it was silent with -q).
 TEST(Sweep, ADroppedCheckpointIsWarnedAboutEvenQuietly) {
