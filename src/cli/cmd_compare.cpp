@@ -203,7 +203,13 @@ Command add_compare_command(CLI::App& app) {
               in.checks.clear();
             }
 
-            undo.disarm();  // (interrupted while settling seed 0: the report of no runs)
+            // Interrupted while settling the first seed: nothing ran, nothing is written (as for
+            // run; it wrote a report of 0 seeds with empty bounce checks).
+            if (in.runs.empty() && in.interrupted) {
+              std::fprintf(stderr, "\ndrumsim: interrupted while settling; nothing was written\n");
+              return static_cast<int>(kExitInterrupted);
+            }
+            undo.disarm();
             compare::write_report(out, compare::build_report(in));
             if (!a->quiet)
               std::fprintf(stderr, "drumsim: wrote %s/compare.md, compare.csv, compare.json\n",

@@ -177,7 +177,9 @@ json build_report(const ReportInput& in) {
     j["seed"] = run.seed;
     j["dir"] = run.dir;
     j["dir_kept"] = run.dir_kept;
-    j["ok"] = run.error.empty() && !run.summary.is_null();
+    // (an interrupted run was "ok")
+    j["interrupted"] = !run.summary.is_null() && run.summary.value("interrupted", false);
+    j["ok"] = run.error.empty() && !run.summary.is_null() && !j["interrupted"].get<bool>();
     if (!run.error.empty()) j["error"] = run.error;
     if (!run.summary.is_null()) {
       for (const char* k : {"n_tablets", "simulated_s", "wall_s", "steps", "dt_s",
@@ -374,7 +376,9 @@ void write_report(const std::string& dir, const json& r) {
           std::to_string(run["seed"].get<std::uint64_t>()) + " | " + run["dir"].get<std::string>() +
           (run.value("dir_kept", true) ? "" : " (not kept)") + " | " + fmt("%.3f", run.value("simulated_s", NAN)) + " | " +
           fmt("%.1f", run.value("wall_s", NAN)) + " | " +
-          (run["ok"].get<bool>() ? std::string("ok") : "failed: " + run.value("error", "")) +
+          (run["ok"].get<bool>()              ? std::string("ok")
+           : run.value("interrupted", false) ? std::string("interrupted")
+                                             : "failed: " + run.value("error", "")) +
           " |\n";
   }
   const json& bs = r["settings"]["bullet"];

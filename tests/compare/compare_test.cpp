@@ -1,5 +1,8 @@
 // `drumsim compare` end to end on the small drum: both backends, two seeds, 0.2 s each.
 #include <gtest/gtest.h>
+#include <thread>
+#include <chrono>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -185,6 +188,40 @@ TEST(CompareCli, LiggghtsChecksAreMarkedNotRun) {
             std::string::npos)
       << md;
   EXPECT_EQ(md.find("needs a work directory"), std::string::npos) << md;
+  fs::remove_all(dir);
+}
+
+// Ctrl-C: while the first seed settles, nothing is written (a report of 0 seeds was); during a
+// run, the report lists that run as interrupted, not "ok".
+TEST(CompareCli, InterruptedComparesSayWhatHappened) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("drumsim_compare_int_" + std::to_string(getpid()));
+  const std::string scene = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml";
+  auto wait_for = [](const fs::path& p) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::error_code ec;
+    while (!fs::exists(p, ec) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  };
+  fs::remove_all(dir);
+  pid_t pid = drumsim::test::spawn_drumsim({"compare", scene, "--backends", "dem", "--out",
+                                            dir.string(), "--set", "simulation.settle=60", "-q"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(pid, SIGINT);
+  EXPECT_EQ(drumsim::test::wait_exit(pid), 130);
+  EXPECT_FALSE(fs::exists(dir));
+  pid = drumsim::test::spawn_drumsim({"compare", scene, "--backends", "dem", "--out", dir.string(),
+                                      "--set", "simulation.settle=0.05", "--set",
+                                      "simulation.duration=60", "-q"});
+  wait_for(dir / "dem" / "seed0" / "trajectory.csv.tmp");
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  kill(pid, SIGINT);
+  EXPECT_EQ(drumsim::test::wait_exit(pid), 130);
+  const json r = json::parse(read_text(dir / "compare.json"));
+  ASSERT_EQ(r["runs"].size(), 1u) << r.dump();
+  EXPECT_FALSE(r["runs"][0]["ok"].get<bool>());
+  EXPECT_TRUE(r["runs"][0]["interrupted"].get<bool>());
+  EXPECT_NE(read_text(dir / "compare.md").find("| interrupted |"), std::string::npos);
   fs::remove_all(dir);
 }
 
