@@ -120,7 +120,8 @@ CoatingStats coating_stats(const EventCounter& c) {
 
 double PowerLawFit::x_at(double target) const {
   if (!ok || !(exponent < 0) || !(r2 >= kMinR2) || !(target > 0)) return NAN;
-  return std::pow(target / prefactor, 1.0 / exponent);
+  const double x = std::pow(target / prefactor, 1.0 / exponent);
+  return x <= kMaxExtrapolation * to ? x : NAN;
 }
 
 PowerLawFit fit_power_law(std::span<const double> x, std::span<const double> y, double from,

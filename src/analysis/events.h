@@ -76,9 +76,10 @@ struct PowerLawFit {
   double prefactor = NAN, exponent = NAN, r2 = NAN;
   int points = 0;
   double from = NAN, to = NAN;
-  // x at which the fitted y reaches `target`: NaN unless the fit falls (b < 0) and describes
-  // the data (r^2 >= kMinR2; a noisy, nearly flat CoV(t) with r^2 = 0.12 extrapolated to 1e44 s).
-  static constexpr double kMinR2 = 0.9;
+  // x at which the fitted y reaches `target`: NaN unless the fit falls (b < 0), describes the
+  // data (r^2 >= kMinR2; a noisy, nearly flat CoV(t) with r^2 = 0.12 extrapolated to 1e44 s)
+  // and x is within kMaxExtrapolation times the fitted range's end (a 3 s run gave 16 years).
+  static constexpr double kMinR2 = 0.9, kMaxExtrapolation = 1000;
   double x_at(double target) const;
 };
 PowerLawFit fit_power_law(std::span<const double> x, std::span<const double> y, double from,

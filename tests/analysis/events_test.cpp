@@ -108,6 +108,9 @@ TEST(PowerLaw, RecoversExponentAndTargetTimes) {
   EXPECT_NEAR(f.prefactor, 2.0, 1e-11);
   EXPECT_NEAR(f.x_at(0.10), 400.0, 1e-8);  // (0.1 / 2)^(-2)
   EXPECT_NEAR(f.x_at(0.05), 1600.0, 1e-7);
+  // Not beyond 1000 times the fitted range (here 10): 0.025 -> 6400, 0.01 -> 40000.
+  EXPECT_NEAR(f.x_at(0.025), 6400.0, 1e-6);
+  EXPECT_TRUE(std::isnan(f.x_at(0.01)));
   EXPECT_GE(f.points, 40);
   // A rising curve has no time to reach a lower target.
   for (double& v : y) v = 1 / v;
