@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <system_error>
@@ -76,6 +77,42 @@ nlohmann::json run_diagnostics(const Scene& scene, const std::string& backend,
   return d;
 }
 
+// --out: a new directory, or an earlier compare's (its report and runs are replaced). Into an
+// earlier compare of other backends or seeds the stale runs stayed beside the new report; into
+// a user's directory or a run's, compare.md and dem/ were written among its files.
+void check_compare_out(const std::string& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  if (!fs::is_directory(out, ec)) throw InputError("--out " + out + ": not a directory");
+  if (fs::exists(out + "/compare.json", ec)) return;
+  if (fs::exists(out + "/scene.resolved.toml", ec))
+    throw InputError("--out " + out + ": a run's directory; a compare needs one of its own");
+  if (fs::exists(out + "/study.json", ec))
+    throw InputError("--out " + out + ": a sweep's directory; a compare needs one of its own");
+  if (!fs::is_empty(out, ec))
+    throw InputError("--out " + out + ": not empty and not an earlier compare's directory; "
+                     "choose another");
+}
+// The earlier compare's report and the run directories it lists (once this one is accepted).
+void remove_earlier_compare(const std::string& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::ifstream in(out + "/compare.json");
+  if (!in) return;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_object() && j.contains("runs") && j["runs"].is_array())
+    for (const auto& run : j["runs"]) {
+      if (!run.is_object() || !run.contains("dir") || !run["dir"].is_string()) continue;
+      const fs::path d = fs::path(out) / run["dir"].get<std::string>();  // <backend>/seed<k>
+      if (d.lexically_normal().string().rfind(fs::path(out).lexically_normal().string(), 0) != 0)
+        continue;  // (never outside out)
+      fs::remove_all(d, ec);
+      fs::remove(d.parent_path(), ec);  // the backend's directory, if now empty
+    }
+  for (const char* f : {"compare.md", "compare.csv", "compare.json"}) fs::remove(out + "/" + f, ec);
+}
+
 }  // namespace
 
 Command add_compare_command(CLI::App& app) {
@@ -113,6 +150,7 @@ Command add_compare_command(CLI::App& app) {
                                " + " + std::to_string(a->seeds - 1) +
                                " passes the largest seed, 9223372036854775807");
             const std::string out = a->out.empty() ? "runs/compare-" + base.name : a->out;
+            check_compare_out(out);
             UndoNewDirectory undo(out);  // until the runs begin
             std::signal(SIGINT, on_compare_signal);
             std::signal(SIGTERM, on_compare_signal);
@@ -157,6 +195,7 @@ Command add_compare_command(CLI::App& app) {
                     throw InputError("output.checkpoint_interval: the " + b +
                                      " backend cannot be checkpointed");
                 }
+                remove_earlier_compare(out);
                 undo.disarm();
               }
               for (const std::string& b : backends) {

@@ -225,6 +225,33 @@ TEST(CompareCli, InterruptedComparesSayWhatHappened) {
   fs::remove_all(dir);
 }
 
+// --out onto an earlier compare replaces its report and runs (the old seed1/ stayed beside a
+// report of one seed); a user's non-empty directory or a run's is refused, untouched.
+TEST(CompareCli, ReusingADirectoryReplacesAnEarlierCompareOnly) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("drumsim_compare_reuse_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const std::string base = "compare " + std::string(DRUMSIM_SOURCE_DIR) +
+                           "/scenes/small_drum.toml --backends dem --set simulation.duration=0.05 "
+                           "--set simulation.settle=0.05 -q --out ";
+  ASSERT_EQ(run(base + dir.string() + " --seeds 2"), 0);
+  ASSERT_TRUE(fs::exists(dir / "dem" / "seed1"));
+  ASSERT_EQ(run(base + dir.string() + " --seeds 1"), 0);
+  EXPECT_TRUE(fs::exists(dir / "dem" / "seed0" / "summary.json"));
+  EXPECT_FALSE(fs::exists(dir / "dem" / "seed1"));
+  const fs::path mine = dir.string() + "_mine";
+  fs::remove_all(mine);
+  fs::create_directories(mine);
+  std::ofstream(mine / "compare.md") << "my notes";
+  const auto r = drumsim::test::run_drumsim(base + mine.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("not empty and not an earlier compare's directory"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(read_text(mine / "compare.md"), "my notes");
+  fs::remove_all(dir);
+  fs::remove_all(mine);
+}
+
 TEST(CompareCli, UnknownBackendIsAnInputError) {
   EXPECT_EQ(run("compare " + std::string(DRUMSIM_SOURCE_DIR) +
                 "/scenes/small_drum.toml --backends dem,nosuch --out /tmp/unused_drumsim"),
