@@ -79,6 +79,7 @@ Command add_analyze_command(CLI::App& app) {
   return {
       sub, [a, dt_opt, step0_opt]() {
         namespace fs = std::filesystem;
+        refuse_repeated_sets(a->sets);
         const Scene scene = load_scene(a->scene, a->sets);
         const bool lammps =
             a->format == "lammps" || (a->format == "auto" && looks_like_lammps_dump(a->trajectory));

@@ -33,16 +33,22 @@ std::vector<std::string> parse_backends(const std::string& list) {
   std::stringstream ss(list);
   std::string name;
   const std::vector<std::string> known = backend_names();
+  // (getline drops a trailing empty field: "dem," ran dem)
+  if (!list.empty() && list.find_last_not_of(" \t") != std::string::npos &&
+      list[list.find_last_not_of(" \t")] == ',')
+    throw InputError("--backends " + list + ": an empty name");
   while (std::getline(ss, name, ',')) {
     name.erase(0, name.find_first_not_of(" \t"));
     name.erase(name.find_last_not_of(" \t") + 1);
-    if (name.empty()) continue;
+    if (name.empty()) throw InputError("--backends " + list + ": an empty name");
     if (std::find(known.begin(), known.end(), name) == known.end()) {
       std::string all;
       for (const std::string& k : known) all += (all.empty() ? "" : ", ") + k;
       throw InputError("--backends: unknown backend '" + name + "' (available: " + all + ")");
     }
-    if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);
+    if (std::find(out.begin(), out.end(), name) != out.end())
+      throw InputError("--backends " + list + ": '" + name + "' given twice");
+    out.push_back(name);
   }
   if (out.empty()) throw InputError("--backends: give at least one backend, e.g. dem,bullet");
   return out;
@@ -141,6 +147,7 @@ Command add_compare_command(CLI::App& app) {
   sub->add_flag("--quiet,-q", a->quiet, "No progress or informational output");
   return {sub, [a]() {
             const std::vector<std::string> backends = parse_backends(a->backends);
+            refuse_repeated_sets(a->sets);
             const Scene base = load_scene(a->scene, a->sets);
             // Seeds seed .. seed + K - 1 must stay scene seeds (TOML integers, at most 2^63 - 1).
             if (base.simulation.seed >

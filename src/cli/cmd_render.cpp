@@ -140,6 +140,7 @@ int run_render(const RenderArgs& a) {
   const fs::path scene_path = a.scene.empty() ? dir / "scene.resolved.toml" : fs::path(a.scene);
   if (!fs::exists(scene_path))
     throw InputError(scene_path.string() + ": not found (pass the run's scene with --scene)");
+  refuse_repeated_sets(a.sets);
   const Scene scene = load_scene(scene_path.string(), a.sets);
   const RenderSettings settings = resolve_settings(scene, a, true);
   AnalysisReplay replay(scene);

@@ -71,7 +71,7 @@ Command add_run_command(CLI::App& app) {
                 "--backend liggghts: write the deck into <out>/liggghts and stop (run it elsewhere)");
   sub->add_flag("--keep-dumps", a->keep_dumps,
                 "--backend liggghts: keep every dump frame (default: only the last)");
-  sub->add_option("--liggghts-walls", a->liggghts_walls,
+  CLI::Option* walls_opt = sub->add_option("--liggghts-walls", a->liggghts_walls,
                   "--backend liggghts: primitive (analytic cylinder) | mesh (rotating STL)")
       ->check(CLI::IsMember({"primitive", "mesh"}))
       ->capture_default_str();
@@ -81,7 +81,7 @@ Command add_run_command(CLI::App& app) {
   sub->add_flag("--video", a->video,
                 "Also DIR/frames.mp4 from the PNG frames (needs ffmpeg, output.frame_interval > 0)");
 #endif
-  return {sub, [a, backend_opt, out_opt]() {
+  return {sub, [a, backend_opt, out_opt, walls_opt]() {
             if (a->scene.empty() && a->resume.empty())
               throw InputError("run: give a SCENE file or --resume DIR");
             if (!a->resume.empty() && !a->sets.empty())
@@ -90,6 +90,9 @@ Command add_run_command(CLI::App& app) {
             if (!a->resume.empty() && (backend_opt->count() > 0 || out_opt->count() > 0))
               throw InputError("run --resume: the backend and the directory are the resumed "
                                "run's; remove --backend and --out");
+            // (the other LIGGGHTS options are checked with the job's; this one has a default)
+            if (walls_opt->count() > 0 && a->backend != "liggghts")
+              throw InputError("--liggghts-walls is for --backend liggghts");
             JobOptions o;
             o.threads = usable_threads(a->threads);
             o.quiet = a->quiet;
@@ -106,6 +109,7 @@ Command add_run_command(CLI::App& app) {
               payload = load_resume(a->resume, scene, p, o.backend);
               o.out_dir = a->resume;
             } else {
+              refuse_repeated_sets(a->sets);
               scene = load_scene(a->scene, a->sets);
               o.backend = a->backend;
               o.out_dir = a->out.empty() ? "runs/" + scene.name : a->out;

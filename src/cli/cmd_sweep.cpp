@@ -215,6 +215,7 @@ Command add_sweep_command(CLI::App& app) {
               return plots(a->plots_only, a->quiet, true);
             }
             if (a->study.empty()) throw InputError("sweep: give a STUDY file or --plots-only DIR");
+            refuse_repeated_sets(a->sets);
             Study study = load_study(a->study, a->sets, a->backends);
 
             // Backends this machine cannot run are skipped (an explicitly asked one is an error).

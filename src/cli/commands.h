@@ -9,8 +9,11 @@
 #include <functional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
+
+#include "core/error.h"
 
 namespace drumsim {
 
@@ -56,6 +59,17 @@ inline int usable_threads(int requested) {
                "using %d (results are the same at any thread count)\n",
                requested, cpus, cpus);
   return cpus;
+}
+
+// `--set k=a --set k=b`: an error, as a key given twice in a file is (the last one won).
+inline void refuse_repeated_sets(const std::vector<std::string>& sets) {
+  for (std::size_t i = 0; i < sets.size(); ++i) {
+    const std::string key = sets[i].substr(0, sets[i].find('='));
+    for (std::size_t j = 0; j < i; ++j)
+      if (sets[j].substr(0, sets[j].find('=')) == key)
+        throw InputError("command line (--set " + key + "): given twice ('" + sets[j] +
+                         "' and '" + sets[i] + "')");
+  }
 }
 
 using Action = std::function<int()>;

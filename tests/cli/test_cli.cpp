@@ -412,6 +412,17 @@ TEST(Cli, BadOptionExitsTwo) {
                   .output.find("--dt: expected a finite number > 0"),
               std::string::npos)
         << dt;
+  // Repeated or empty choices (the last --set won; dem,dem and "dem," ran; walls ignored).
+  EXPECT_NE(drumsim("run x.toml --set drum.rpm=10 --set drum.rpm=20")
+                .output.find("command line (--set drum.rpm): given twice"),
+            std::string::npos);
+  EXPECT_NE(drumsim("compare x.toml --backends dem,dem").output.find("'dem' given twice"),
+            std::string::npos);
+  EXPECT_NE(drumsim("compare x.toml --backends dem,").output.find("an empty name"),
+            std::string::npos);
+  EXPECT_NE(drumsim("run x.toml --backend bullet --liggghts-walls mesh")
+                .output.find("--liggghts-walls is for --backend liggghts"),
+            std::string::npos);
   // An unknown backend, or LIGGGHTS without its program, is refused before the bed settles
   // (it was found after settling; 3.2 M tablet-steps for the default scene), writing nothing.
   const fs::path d = scratch("badbackend");
