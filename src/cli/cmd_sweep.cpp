@@ -289,7 +289,7 @@ Command add_sweep_command(CLI::App& app) {
               std::fprintf(stderr,
                            "drumsim sweep: interrupted; %d runs left (%d checkpointed). Continue "
                            "with the same command.\n",
-                           r.pending + r.interrupted, r.interrupted);
+                           r.pending + r.interrupted, r.checkpointed);
               return static_cast<int>(kExitInterrupted);
             }
             int code = r.failed > 0 ? kExitRuntime : kExitOk;

@@ -265,6 +265,7 @@ class Sweep {
       }
       if (s.value("interrupted", false)) {
         r.status = RunStatus::kInterrupted;
+        r.checkpointed = s.value("checkpoint", false);
       } else {
         r.status = RunStatus::kDone;
         r.summary = std::move(s);
@@ -298,7 +299,8 @@ class Sweep {
         break;
       case RunStatus::kInterrupted:
         ++report_.interrupted;
-        what = "interrupted";
+        report_.checkpointed += r.checkpointed;
+        what = r.checkpointed ? "interrupted (checkpointed)" : "interrupted (no checkpoint)";
         break;
       case RunStatus::kPending: break;
     }

@@ -41,6 +41,7 @@ struct RunResult {
   RunStatus status = RunStatus::kPending;
   bool reused = false;    // done by an earlier sweep
   bool resumed = false;   // continued from a checkpoint in this sweep
+  bool checkpointed = false;  // interrupted with a checkpoint (Bullet and LIGGGHTS cannot)
   std::string error;      // when failed
   nlohmann::json summary; // summary.json when done
   double wall_s = 0;      // spent on it in this sweep [s]
@@ -49,6 +50,7 @@ struct RunResult {
 struct SweepReport {
   std::vector<RunResult> results;  // indexed like the `runs` given to run_sweep
   int reused = 0, ran = 0, resumed = 0, failed = 0, interrupted = 0, pending = 0;
+  int checkpointed = 0;  // of the interrupted ones
   double wall_s = 0;
   bool stopped = false;
 };
