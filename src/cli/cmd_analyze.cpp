@@ -172,6 +172,7 @@ Command add_analyze_command(CLI::App& app) {
         if (alpha_file) alpha_file->commit();
         write_file_atomic(out + "/summary.json", summary.dump(2) + "\n");
         undo.disarm();
+        warn_if_nothing_sprayed(summary);  // (run warned, analyze of the same run did not)
         if (!a->quiet) {
           const double interval = summary["analysis_sample_interval_s"].is_number()
                                       ? summary["analysis_sample_interval_s"].get<double>()
@@ -181,8 +182,11 @@ Command add_analyze_command(CLI::App& app) {
                          "drumsim: note: frames are %.3g s apart, coarser than "
                          "output.sample_interval = %.3g s; short passes are missed\n",
                          interval, scene.output.sample_interval);
-          std::fprintf(stderr, "drumsim: analysed %d frames of %d tablets; wrote %s/summary.json\n",
-                       used, static_cast<int>(engine.ids().size()), out.c_str());
+          std::fprintf(stderr,
+                       "drumsim: analysed %d frames of %d tablets (%d from analysis.start = %g s, "
+                       "%d read); wrote %s/summary.json\n",
+                       used, static_cast<int>(engine.ids().size()), analysed,
+                       scene.analysis.start, read, out.c_str());
         }
         return 0;
       }};

@@ -17,28 +17,6 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
 
-// A run whose statistics are empty says why on stderr (even with --quiet): no sample had a
-// zone (the free-surface fit found no bed), or the zone never caught a tablet.
-void warn_if_nothing_sprayed(const nlohmann::json& s) {
-  const auto number = [&s](const char* key) {
-    const auto it = s.find(key);  // a number, or null
-    return it != s.end() && it->is_number() ? it->get<double>() : NAN;
-  };
-  const double samples = number("analysis_samples");
-  if (samples > 0 && number("samples_without_zone") == samples) {
-    std::fprintf(stderr,
-                 "drumsim: warning: no spray zone in any of the %.0f samples: the free-surface "
-                 "fit found no bed (too few tablets?); the surface-time statistics are empty\n",
-                 samples);
-  } else if (number("fraction_never_sprayed") == 1.0) {
-    std::fprintf(stderr,
-                 "drumsim: warning: no tablet was ever sprayed in the analysed %.2g s: the "
-                 "zone may miss the bed (spray.center, spray.direction) or the run is too "
-                 "short\n",
-                 number("analysis_window_s"));
-  }
-}
-
 }  // namespace
 
 Command add_run_command(CLI::App& app) {

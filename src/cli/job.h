@@ -72,4 +72,8 @@ Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,
 // Creates a directory (and parents) and checks it is writable; InputError otherwise.
 void ensure_output_dir(const std::string& dir);
 
+// Statistics that came out empty (no spray zone in any sample, or no tablet ever sprayed): a
+// warning on stderr saying why, also with --quiet. For run and analyze alike.
+void warn_if_nothing_sprayed(const nlohmann::json& summary);
+
 }  // namespace drumsim

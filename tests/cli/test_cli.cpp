@@ -257,6 +257,13 @@ TEST(Cli, ARunThatSpraysNoTabletSaysWhy) {
   EXPECT_NE(few.output.find("warning: no spray zone in any of the 51 samples"),
             std::string::npos)
       << few.output;
+  // analyze of the same run says so too (it was silent); the trajectory's frames are coarser.
+  const Result again = drumsim("analyze " + (d / "few" / "trajectory.csv").string() + " --scene " +
+                               (d / "few" / "scene.resolved.toml").string() + " -q --out " +
+                               (d / "few_again").string());
+  EXPECT_EQ(again.code, 0) << again.output;
+  EXPECT_NE(again.output.find("warning: no spray zone in any of the"), std::string::npos)
+      << again.output;
   const Result bed = drumsim(run + (d / "bed").string() + " --set tablets.count=300");
   EXPECT_EQ(bed.code, 0) << bed.output;
   EXPECT_EQ(bed.output.find("warning"), std::string::npos) << bed.output;
