@@ -105,7 +105,7 @@ Command add_run_command(CLI::App& app) {
                 std::fprintf(stderr,
                              "drumsim: wrote the LIGGGHTS deck to %s (run it there with ./run.sh "
                              "<processes>; docs/liggghts.md)\n",
-                             s["liggghts_dir"].get<std::string>().c_str());
+                             (o.out_dir + "/" + s["liggghts_dir"].get<std::string>()).c_str());
               return 0;
             }
             if (s.value("interrupted", false)) {

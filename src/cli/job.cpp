@@ -263,7 +263,7 @@ namespace {
 // A new run into the directory of an earlier one (it has scene.resolved.toml): the earlier
 // run's outputs go first, or those this run does not write (a trajectory it turns off, frames,
 // a checkpoint) would stay beside its own and describe another run. Other files are kept.
-void remove_earlier_outputs(const std::string& dir) {
+void remove_earlier_outputs(const std::string& dir, bool keep_deck) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(dir + "/scene.resolved.toml", ec)) return;
@@ -273,6 +273,8 @@ void remove_earlier_outputs(const std::string& dir) {
     fs::remove(dir + "/" + f, ec);  // (not f.tmp: this run's own are open by now)
   }
   fs::remove_all(dir + "/frames", ec);
+  // An exported or run deck (a DEM run left it); LIGGGHTS' own init has just replaced it.
+  if (!keep_deck) fs::remove_all(dir + "/liggghts", ec);
 }
 
 }  // namespace
@@ -307,7 +309,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   auto write_scene_and_packing = [&] {
     undo.disarm();
     if (resume) return;
-    if (!undo.created()) remove_earlier_outputs(dir);
+    if (!undo.created()) remove_earlier_outputs(dir, o.backend == "liggghts");
     write_file_atomic(dir + "/scene.resolved.toml", scene_to_toml(scene));
     write_initial_csv(dir + "/initial.csv", prepared.state, prepared.model);
     packing = file_fingerprint(dir + "/initial.csv");
@@ -330,7 +332,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
     summary["scene"] = scene.name;
     summary["backend"] = std::string(backend->name());
     summary["exported_only"] = true;
-    summary["liggghts_dir"] = bopt.liggghts.work_dir;
+    summary["liggghts_dir"] = "liggghts";  // in the run directory, as liggghts_dumps
     summary["n_tablets"] = model.n;
     summary["dt_s"] = model.dt;
     summary["steps"] = bopt.liggghts.total_steps;
@@ -420,7 +422,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   summary["threads"] = o.threads;
   if (o.backend == "liggghts") {
     summary["procs"] = o.procs;
-    summary["liggghts_dir"] = bopt.liggghts.work_dir;
+    summary["liggghts_dir"] = "liggghts";
   }
   summary["interrupted"] = stats.interrupted;
   summary["settled"] = prepared.settle.performed;

@@ -215,6 +215,21 @@ TEST(LiggghtsCli, ExportOnlyWritesTheDeckIntoTheRunDirectory) {
   EXPECT_TRUE(fs::exists(dir.path / "initial.csv"));
   EXPECT_FALSE(fs::exists(dir.path / "trajectory.csv"));
   EXPECT_NE(drumsim("--export-only --out '" + dir.str() + "/dem'"), 0);  // dem has no deck
+  EXPECT_EQ(s["liggghts_dir"], "liggghts");  // relative to the run, as liggghts_dumps
+}
+
+// A new deck replaces the earlier one whole (a primitive-wall export after a mesh one left the
+// drum's mesh, meshes/drum.stl), and a run of another backend into the directory removes it (a DEM run left it).
+TEST(LiggghtsCli, ANewRunReplacesAnEarlierDeck) {
+  TempDir dir("cli-redeck");
+  const std::string out = " --out '" + dir.str() + "' --set simulation.duration=0.05";
+  ASSERT_EQ(drumsim("--backend liggghts --export-only --liggghts-walls mesh" + out), 0);
+  ASSERT_TRUE(fs::exists(dir.path / "liggghts" / "meshes" / "drum.stl"));
+  ASSERT_EQ(drumsim("--backend liggghts --export-only --liggghts-walls primitive" + out), 0);
+  EXPECT_FALSE(fs::exists(dir.path / "liggghts" / "meshes" / "drum.stl"));
+  EXPECT_TRUE(fs::exists(dir.path / "liggghts" / liggghts::kDeckFile));
+  ASSERT_EQ(drumsim("--backend dem" + out), 0);
+  EXPECT_FALSE(fs::exists(dir.path / "liggghts"));
 }
 
 TEST(LiggghtsCli, RunWritesTheUsualOutputsFromLiggghtsFrames) {

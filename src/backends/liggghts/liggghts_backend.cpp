@@ -66,7 +66,7 @@ class LiggghtsBackend final : public Backend {
     spec.walls = opt_.walls;
     spec.procs = opt_.procs;
     const std::vector<DeckFile> files = build_deck(model, state, spec);
-    remove_stale_dumps();
+    clear_work_dir();
     write_deck(files, dir_);
 
     start_time_ = state.time;
@@ -205,15 +205,12 @@ class LiggghtsBackend final : public Backend {
     removed_upto_ = (target / every_ + 1) * every_;
   }
 
-  void remove_stale_dumps() {
+  // The work directory (<run>/liggghts) is this backend's own: an earlier deck's dumps,
+  // meshes and logs go before the new deck is written (a primitive-wall export after a mesh one
+  // left the mesh and the old log beside the new deck).
+  void clear_work_dir() {
     std::error_code ec;
-    const fs::path post = fs::path(dir_) / kDumpDir;
-    if (!fs::is_directory(post, ec)) return;
-    for (const auto& e : fs::directory_iterator(post, ec)) {
-      const std::string f = e.path().filename().string();
-      if (f.rfind("dump.", 0) == 0 && f.size() > 9 && f.ends_with(".liggghts"))
-        fs::remove(e.path(), ec);
-    }
+    fs::remove_all(dir_, ec);
   }
 
   LiggghtsOptions opt_;
