@@ -93,12 +93,18 @@ TEST_F(Checkpoint, KilledAndResumedRunIsBitIdentical) {
   EXPECT_LT(resumed["resumed_at_s"].get<double>(), whole["simulated_s"].get<double>());
 }
 
-TEST_F(Checkpoint, InterruptWritesACheckpointAndExitsCleanly) {
-  const fs::path d = fs::temp_directory_path() / "drumsim_ckpt_int";
+// A run in temp/`name`, interrupted with SIGINT once it has checkpointed (exit 130 expected).
+fs::path interrupted_run(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / name;
   fs::remove_all(d);
   const pid_t pid = spawn_drumsim(run_args(d));
   signal_after_checkpoint(pid, d, SIGINT);
-  ASSERT_EQ(wait_exit(pid), 130);
+  EXPECT_EQ(wait_exit(pid), 130);
+  return d;
+}
+
+TEST_F(Checkpoint, InterruptWritesACheckpointAndExitsCleanly) {
+  const fs::path d = interrupted_run("drumsim_ckpt_int");
   ASSERT_EQ(wait_exit(spawn_drumsim({"run", "--resume", d.string(), "--quiet"})), 0);
   EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
 }
@@ -106,11 +112,7 @@ TEST_F(Checkpoint, InterruptWritesACheckpointAndExitsCleanly) {
 // An initial.csv edited after the checkpoint (another radius) is refused: it resumed with the
 // new radii and exit 0, the results silently different.
 TEST_F(Checkpoint, AResumeRefusesAnEditedInitialCsv) {
-  const fs::path d = fs::temp_directory_path() / "drumsim_ckpt_edited";
-  fs::remove_all(d);
-  const pid_t pid = spawn_drumsim(run_args(d));
-  signal_after_checkpoint(pid, d, SIGINT);
-  ASSERT_EQ(wait_exit(pid), 130);
+  const fs::path d = interrupted_run("drumsim_ckpt_edited");
   std::string csv = read_text(d / "initial.csv");
   const std::size_t line2 = csv.find('\n') + 1, comma = csv.rfind(',', csv.find('\n', line2));
   csv.replace(comma + 1, csv.find('\n', line2) - comma - 1, "0.0021");  // tablet 0's radius
