@@ -1,1 +1,1 @@
-drumsim_test(core_tests SOURCES test_page_vector.cpp LIBS drumsim_core)
+drumsim_test(core_tests SOURCES test_page_vector.cpp test_material_laws.cpp LIBS drumsim_core)

@@ -1,0 +1,63 @@
+// The material constants the contact law and the time step are built from, against the formula
+// sheet's closed forms and the paper's own figures (the Hertz tests elsewhere use the code's E*,
+// so a wrong E* or G* would shift simulation and theory together; 2026-12-16 physics review).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/model.h"
+#include "core/scene.h"
+#include "core/timestep.h"
+
+namespace drumsim {
+namespace {
+
+// Two tablets of the paper's material (E = 1e5 Pa, nu = 0.3): E* = E / (2 (1 - nu^2)),
+// G = E / (2 (1 + nu)), G* = G / (2 (2 - nu)); a tablet on a wall of another material:
+// 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2, 1/G* = (2 - nu1)/G1 + (2 - nu2)/G2. To 1e-12.
+TEST(MaterialLaws, EffectiveModuliFollowHertzAndMindlin) {
+  MaterialDef t;  // the paper's defaults
+  t.youngs_modulus = 1e5, t.poisson_ratio = 0.3;
+  const PairLaw same = make_pair_law(t, t, 0.9, 0.3);
+  EXPECT_NEAR(same.e_star, 1e5 / (2 * (1 - 0.09)), 1e-12 * 1e5);
+  const double g = 1e5 / (2 * 1.3);
+  EXPECT_NEAR(same.g_star, g / (2 * 1.7), 1e-12 * 1e5);
+  MaterialDef w = t;
+  w.youngs_modulus = 2e9, w.poisson_ratio = 0.25;
+  const PairLaw mixed = make_pair_law(t, w, 0.9, 0.3);
+  const double gw = 2e9 / (2 * 1.25);
+  EXPECT_NEAR(mixed.e_star, 1 / ((1 - 0.09) / 1e5 + (1 - 0.0625) / 2e9), 1e-12 * 1e5);
+  EXPECT_NEAR(mixed.g_star, 1 / (1.7 / g + 1.75 / gw), 1e-12 * 1e5);
+}
+
+// Rayleigh time dt_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766): the paper's 0.90 / 1.35 /
+// 1.80 ms for d = 2 / 3 / 4 mm (rho 2690, E 1e5 Pa, nu 0.3), to the 0.5 % of their rounding.
+TEST(MaterialLaws, RayleighTimeMatchesThePapersFigures) {
+  MaterialDef m;
+  m.density = 2690, m.youngs_modulus = 1e5, m.poisson_ratio = 0.3;
+  const double expected[] = {0.90e-3, 1.35e-3, 1.80e-3};
+  for (int k = 0; k < 3; ++k) {
+    const double r = 0.5e-3 * (2 + k);
+    EXPECT_NEAR(rayleigh_time(m, r), expected[k], 0.005 * expected[k]) << "d = " << 2 * r;
+  }
+}
+
+// The Hertz contact time at the paper's 0.3 m/s lies in the formula sheet's 1.7-3.4 ms for
+// d = 2-4 mm (tablet-tablet, m* = m/2, R* = R/2), and t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5).
+TEST(MaterialLaws, HertzContactTimeAtThePapersSpeed) {
+  MaterialDef m;
+  m.density = 2690, m.youngs_modulus = 1e5, m.poisson_ratio = 0.3;
+  const PairLaw law = make_pair_law(m, m, 0.9, 0.3);
+  for (double d : {0.002, 0.004}) {
+    const double r = d / 2, mass = 2690 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    const double tc = hertz_contact_time(mass / 2, r / 2, law.e_star, 0.3);
+    EXPECT_NEAR(tc, 2.868 * std::pow(mass * mass / 4 / (r / 2 * law.e_star * law.e_star * 0.3), 0.2),
+                1e-12);
+    EXPECT_GT(tc, 1.7e-3 * 0.95) << d;
+    EXPECT_LT(tc, 3.4e-3 * 1.05) << d;
+  }
+}
+
+}  // namespace
+}  // namespace drumsim
