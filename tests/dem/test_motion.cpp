@@ -171,7 +171,8 @@ TEST(Motion, TabletCoRotatesWithTheDrum) {
 // Oblique impact on a wall with mu large enough to stick (Chung & Ooi 2011, test 6 style):
 // the tangential impulse cannot exceed mu times the normal impulse, and with sliding
 // throughout (small incidence angle to the wall normal tan > 7/2 mu (1+e)... ) the exit
-// tangential speed is v_t - mu (1 + e) v_n. Tolerance 1 %.
+// tangential speed is v_t - mu (1 + e) v_n. Tolerance 1 % of the change mu (1 + e) v_n (1 % of
+// v_t let a friction impulse 25 % off pass), and of the spin.
 TEST(Motion, ObliqueSlidingImpactObeysCoulomb) {
   const double mu = 0.1, e = 0.9;
   const double vn = 0.2, vt = 1.0;  // tan(theta) = 5 >> 7/2 mu (1 + e) = 0.67: gross sliding
@@ -185,7 +186,7 @@ TEST(Motion, ObliqueSlidingImpactObeysCoulomb) {
     for (int k = 0; k < 100000 && !(sim.x(0).y > kR && sim.v(0).y > 0); ++k) sim.step();
     EXPECT_NEAR(sim.v(0).y, e * vn, 0.005 * e * vn);
     const double vt_out = vt - mu * (1 + e) * vn;
-    EXPECT_NEAR(sim.v(0).x, vt_out, 0.01 * vt_out) << "steps/contact=" << spc;
+    EXPECT_NEAR(sim.v(0).x, vt_out, 0.01 * (vt - vt_out)) << "steps/contact=" << spc;
     // Spin from the friction impulse: w = -(5/2) mu (1 + e) vn / R.
     const double w_out = -2.5 * mu * (1 + e) * vn / kR;
     EXPECT_NEAR(sim.w(0).z, w_out, 0.01 * std::abs(w_out));
@@ -197,6 +198,68 @@ TEST(Motion, ObliqueSlidingImpactObeysCoulomb) {
 
 namespace drumsim::test {
 namespace {
+
+// The Mindlin tangential spring in the sticking regime, which the sliding tests cannot see (a
+// factor 2 in k_t passed them all; 2026-12-16 physics review). A tablet resting on a plane at
+// its static Hertz overlap, nudged sideways at v0 = 0.1 mm/s without spin, with e = 1 (no
+// dashpot) and mu = 1 (the spring force, ~3e-6 N, stays far below mu m g): the contact point
+// oscillates on the spring k_t = 8 G* sqrt(R delta) with effective mass 2m/7 (1/m + R^2/I),
+// omega^2 = 7 k_t / (2 m), and the centre's speed swings between v0 and 3/7 v0 about 5/7 v0.
+// Period from successive upward crossings of 5/7 v0, to 0.5 %; the swing to 1 %.
+TEST(Springs, StickingTabletOscillatesWithTheMindlinStiffness) {
+  const double g = 9.81, v0 = 1e-4, dt = 1e-5;
+  Scene s = bare_scene(1.0, 1.0);
+  s.world.gravity = {0, -g, 0};
+  s.planes.push_back({{0, 0, 0}, {0, 1, 0}});
+  const double m = mass_of(s, kR);
+  const PairLaw law = make_pair_law(s.tablet_material, s.wall_material, 1.0, 1.0);
+  const double delta0 = std::pow(m * g / (4.0 / 3.0 * law.e_star * std::sqrt(kR)), 2.0 / 3.0);
+  const double kt = 8 * law.g_star * std::sqrt(kR * delta0);
+  const double period = 2 * std::numbers::pi / std::sqrt(7 * kt / (2 * m));
+  Sim sim(s, tablets({{0, kR - delta0, 0}}, {{v0, 0, 0}}, kR), dt);
+  std::vector<double> ups;
+  double v_min = v0, v_max = 0, prev = sim.v(0).x;
+  while (sim.state.time < 5.5 * period) {
+    sim.step();
+    const double v = sim.v(0).x, mid = 5.0 / 7.0 * v0;
+    if (prev < mid && v >= mid)  // interpolated crossing time
+      ups.push_back(sim.state.time - dt * (v - mid) / (v - prev));
+    v_min = std::min(v_min, v), v_max = std::max(v_max, v);
+    prev = v;
+  }
+  ASSERT_GE(ups.size(), 4u);
+  const double measured = (ups.back() - ups.front()) / static_cast<double>(ups.size() - 1);
+  EXPECT_NEAR(measured, period, 0.005 * period);
+  EXPECT_NEAR(v_max, v0, 0.01 * v0);
+  EXPECT_NEAR(v_min, 3.0 / 7.0 * v0, 0.01 * v0);
+}
+
+// The end walls move with the drum when rotating (velocity Omega z x c at the contact point,
+// Omega about +z) and not at all when stationary; no test saw a sign or mode error there. A
+// tablet at rest at x0 = 10 mm, pressed 10 um into the low end wall (e = 1, no gravity), is
+// pushed off along +z; the wall slides past its contact point at Omega x0 = 63 mm/s in +y,
+// far faster than friction can follow (mu dv_z ~ 1 mm/s), so the contact slides throughout and
+// the friction impulse is mu times the normal one: v_y = mu |v_z| after separation, to 1 %.
+// Stationary end walls: v_y stays 0.
+TEST(Walls, RotatingEndWallsDragTheTabletAlongTheirVelocity) {
+  for (EndWalls mode : {EndWalls::kRotating, EndWalls::kStationary}) {
+    Scene s = bare_scene(1.0, 0.3);
+    s.drum.enabled = true;
+    s.drum.rpm = 60;
+    s.drum.end_walls = mode;
+    const double h = 0.5 * s.drum.length, x0 = 0.01, overlap = 1e-5;
+    Sim sim(s, tablets({{x0, 0, -h + kR - overlap}}, {{0, 0, 0}}, kR), 1e-6);
+    while (sim.x(0).z - kR < -h + 1e-7 && sim.state.time < 0.1) sim.step();
+    sim.step(10);  // clear of the wall
+    const Vec3 v = sim.v(0);
+    ASSERT_GT(v.z, 0.0);
+    if (mode == EndWalls::kRotating) {
+      EXPECT_NEAR(v.y, 0.3 * v.z, 0.01 * 0.3 * v.z);
+    } else {
+      EXPECT_EQ(v.y, 0.0);
+    }
+  }
+}
 
 // init() computes the forces of the initial state for the first half kick; it used to run the
 // contact law at the step's dt, which integrates the slip: every touching contact's spring
