@@ -1,6 +1,7 @@
 // `drumsim analyze TRAJECTORY --scene SCENE`: the coating statistics recomputed from a saved
 // trajectory — drumsim's trajectory.csv or a LAMMPS/LIGGGHTS `dump custom` file — with the
 // same engine and writers as `drumsim run`, so a run analysed offline matches its online numbers.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -118,7 +119,22 @@ Command add_analyze_command(CLI::App& app) {
           FrameView v = f.view();
           if (lammps) {
             if (dt <= 0) dt = scene.simulation.dt;
-            if (dt <= 0) dt = resolve_time_step(scene, f.radius, 0.0).dt;
+            if (dt <= 0) {
+              dt = resolve_time_step(scene, f.radius, 0.0).dt;
+              // (a dump of other tablets was timed by their dt without a word, its frames then
+              // dropped as "after the duration")
+              const double r_dump = f.radius.empty()
+                                        ? 0.0
+                                        : *std::min_element(f.radius.begin(), f.radius.end());
+              const double r_scene = 0.5 * scene.tablets.diameter;
+              if (scene.tablets.initial.empty() && std::abs(r_dump - r_scene) > 1e-9 * r_scene)
+                std::fprintf(stderr,
+                             "drumsim: note: the dump's smallest tablet (r = %.4g m) is not the "
+                             "scene's (tablets.diameter = %.4g m): TIMESTEP is read as the "
+                             "automatic dt of the dump's tablets, %.4g s; pass --dt if that "
+                             "is not the run's\n",
+                             r_dump, scene.tablets.diameter, dt);
+            }
             v.t = (f.t - static_cast<double>(a->step0)) * dt;
           }
           const double spacing = std::isnan(prev_t) ? 0.0 : v.t - prev_t;

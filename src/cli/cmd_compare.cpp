@@ -161,6 +161,14 @@ Command add_compare_command(CLI::App& app) {
             UndoNewDirectory undo(out);  // until the runs begin
             std::signal(SIGINT, on_compare_signal);
             std::signal(SIGTERM, on_compare_signal);
+            // (both were silent: frames asked for in the scene and not drawn, or --frames with
+            // nothing to draw)
+            if (!a->frames && base.output.frame_interval > 0)
+              std::fprintf(stderr, "drumsim: note: output.frame_interval is set, but compare "
+                                   "runs draw no frames without --frames\n");
+            if (a->frames && !(base.output.frame_interval > 0))
+              std::fprintf(stderr, "drumsim: note: --frames draws only the final snapshot: "
+                                   "output.frame_interval is 0 (set it to draw frames)\n");
             if (!base.tablets.initial.empty() && a->seeds > 1 && !a->quiet)
               std::fprintf(stderr, "drumsim: tablets.initial is set: every seed starts from the "
                                    "same packing\n");

@@ -159,6 +159,13 @@ void check_dump_equals_online(const fs::path& dir) {
       << read_text(dir / "dump.err");
   const nlohmann::json off = load_json(out / "summary.json");
   EXPECT_EQ(off["format"], "lammps-dump");
+  // Without --dt, for a scene of other tablets than the dump's, the dump is timed by its own
+  // tablets' automatic dt: said (it was silent, its frames dropped as after the duration).
+  std::string err;
+  run(kBinary + " analyze " + (dir / "run.dump").string() + " --scene " + kScene + kSets +
+          " --set tablets.diameter=0.005 --quiet --out " + (dir / "dump_other").string(),
+      dir / "dump_other.err", &err);
+  EXPECT_NE(err.find("note: the dump's smallest tablet (r = "), std::string::npos) << err;
   // Times t = step dt differ from the run's accumulated times in the last digits only.
   for (const char* k : {"surface_time_mean_s", "surface_time_std_s", "circulation_time_mean_s",
                         "cov", "repose_angle_deg", "fraction_never_sprayed"})

@@ -234,7 +234,12 @@ TEST(CompareCli, ReusingADirectoryReplacesAnEarlierCompareOnly) {
   const std::string base = "compare " + std::string(DRUMSIM_SOURCE_DIR) +
                            "/scenes/small_drum.toml --backends dem --set simulation.duration=0.05 "
                            "--set simulation.settle=0.05 -q --out ";
-  ASSERT_EQ(run(base + dir.string() + " --seeds 2"), 0);
+  // (frames asked for in the scene are not drawn without --frames: said, not silent)
+  const auto frames = drumsim::test::run_drumsim(base + dir.string() +
+                                                 " --seeds 2 --set output.frame_interval=0.02");
+  ASSERT_EQ(frames.code, 0) << frames.output;
+  EXPECT_NE(frames.output.find("compare runs draw no frames without --frames"), std::string::npos)
+      << frames.output;
   ASSERT_TRUE(fs::exists(dir / "dem" / "seed1"));
   ASSERT_EQ(run(base + dir.string() + " --seeds 1"), 0);
   EXPECT_TRUE(fs::exists(dir / "dem" / "seed0" / "summary.json"));
