@@ -127,7 +127,8 @@ Command add_analyze_command(CLI::App& app) {
                                         ? 0.0
                                         : *std::min_element(f.radius.begin(), f.radius.end());
               const double r_scene = 0.5 * scene.tablets.diameter;
-              if (scene.tablets.initial.empty() && std::abs(r_dump - r_scene) > 1e-9 * r_scene)
+              if (!a->quiet && scene.tablets.initial.empty() &&
+                  !(scene.tablets.diameter_std > 0) && std::abs(r_dump - r_scene) > 1e-9 * r_scene)
                 std::fprintf(stderr,
                              "drumsim: note: the dump's smallest tablet (r = %.4g m) is not the "
                              "scene's (tablets.diameter = %.4g m): TIMESTEP is read as the "

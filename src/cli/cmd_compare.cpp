@@ -20,6 +20,7 @@
 #include "cli/compare.h"
 #include "cli/job.h"
 #include "core/error.h"
+#include "io/atomic_file.h"
 #include "io/scene_io.h"
 
 namespace drumsim {
@@ -110,9 +111,12 @@ void remove_earlier_compare(const std::string& out) {
   if (j.is_object() && j.contains("runs") && j["runs"].is_array())
     for (const auto& run : j["runs"]) {
       if (!run.is_object() || !run.contains("dir") || !run["dir"].is_string()) continue;
-      const fs::path d = fs::path(out) / run["dir"].get<std::string>();  // <backend>/seed<k>
-      if (d.lexically_normal().string().rfind(fs::path(out).lexically_normal().string(), 0) != 0)
-        continue;  // (never outside out)
+      // <backend>/seed<k>, as compare writes it: nothing absolute or with "..", never outside.
+      const fs::path rel(run["dir"].get<std::string>());
+      if (rel.is_absolute() || rel.empty() ||
+          std::any_of(rel.begin(), rel.end(), [](const fs::path& p) { return p == ".."; }))
+        continue;
+      const fs::path d = fs::path(out) / rel;
       fs::remove_all(d, ec);
       fs::remove(d.parent_path(), ec);  // the backend's directory, if now empty
     }
@@ -211,6 +215,13 @@ Command add_compare_command(CLI::App& app) {
                                      " backend cannot be checkpointed");
                 }
                 remove_earlier_compare(out);
+                // A placeholder report listing the runs to come, so that a compare that dies
+                // part-way leaves a directory the same command can take over again.
+                nlohmann::json stub = {{"incomplete", true}, {"runs", nlohmann::json::array()}};
+                for (const std::string& b : backends)
+                  for (int s = 0; s < a->seeds; ++s)
+                    stub["runs"].push_back({{"dir", b + "/seed" + std::to_string(s)}});
+                write_file_atomic(out + "/compare.json", stub.dump(2) + "\n");
                 undo.disarm();
               }
               for (const std::string& b : backends) {

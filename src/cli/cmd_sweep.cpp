@@ -128,7 +128,7 @@ int plots(const std::string& dir, bool quiet, bool required) {
   }
   std::fprintf(stderr, "drumsim sweep: %s: %s\n",
                required ? "error" : "warning: plots skipped", p.message.c_str());
-  if (p.status == PlotStatus::kBadInput) return kExitBadInput;
+  if (p.status == PlotStatus::kBadInput && required) return kExitBadInput;  // --plots-only
   if (p.status == PlotStatus::kFailed || required) return kExitRuntime;
   return kExitOk;
 }

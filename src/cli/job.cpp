@@ -39,24 +39,35 @@ void ensure_output_dir(const std::string& dir) {
 
 UndoNewDirectory::UndoNewDirectory(std::string dir) : dir_(std::move(dir)) {
   namespace fs = std::filesystem;
-  // Only the directories this creates are its to remove: each prefix of the path that does not
-  // exist yet. ("dir did not exist" is not enough: for new/../old, with no new, it removed old.)
+  // Only the directories this creates are its to remove: it makes the path one component at a
+  // time and records those it made. ("Did not exist" is not enough: for new/../old, with no
+  // new, neither new nor new/../old exists beforehand, and the undo removed old.)
   fs::path prefix;
   for (const fs::path& part : fs::path(dir_)) {
     if (part.empty()) continue;  // a trailing separator
     prefix /= part;
+    if (part == "." || part == ".." || part == prefix.root_path()) continue;
     std::error_code ec;
-    if (part != "." && part != ".." && !fs::exists(prefix, ec) && !ec) made_.push_back(prefix);
+    if (fs::create_directory(prefix, ec)) made_.push_back(prefix);
+    if (ec) break;  // ensure_output_dir says why
   }
-  ensure_output_dir(dir_);
   created_ = !made_.empty() && made_.back() == prefix;
   armed_ = !made_.empty();
+  try {
+    ensure_output_dir(dir_);
+  } catch (...) {
+    remove_made();  // (a constructor that throws runs no destructor)
+    throw;
+  }
 }
 
 // The output directory with what was written into it, if this made it; then the parents this
 // made, innermost first, if they are empty.
-UndoNewDirectory::~UndoNewDirectory() {
+UndoNewDirectory::~UndoNewDirectory() { remove_made(); }
+
+void UndoNewDirectory::remove_made() {
   if (!armed_) return;
+  armed_ = false;
   std::error_code ec;
   for (auto it = made_.rbegin(); it != made_.rend(); ++it) {
     if (created_ && it == made_.rbegin()) {
@@ -323,6 +334,16 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   bopt.bullet = scene.bullet;
   if (o.backend == "liggghts") bopt.liggghts = liggghts_options(scene, model, o, list);
   auto backend = make_backend(o.backend, bopt);
+  // Before init(): LIGGGHTS writes its deck and starts there, and a refused run must not.
+  bool checkpointable = backend->can_checkpoint();
+  std::string blocker = checkpointable ? "" : "the " + std::string(backend->name()) + " backend";
+  for (RunObserver* ob : list)
+    if (!ob->can_checkpoint() && blocker.empty()) {
+      checkpointable = false;
+      blocker = std::string("the ") + ob->name() + " output";
+    }
+  if (!o.export_only && scene.output.checkpoint_interval > 0 && !checkpointable)
+    throw InputError("output.checkpoint_interval: " + blocker + " cannot be checkpointed");
   backend->init(model, state);
 
   // Export only: the deck is written; record where and stop before rotating.
@@ -343,15 +364,6 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
     return summary;
   }
 
-  bool checkpointable = backend->can_checkpoint();
-  std::string blocker = checkpointable ? "" : "the " + std::string(backend->name()) + " backend";
-  for (RunObserver* ob : list)
-    if (!ob->can_checkpoint() && blocker.empty()) {
-      checkpointable = false;
-      blocker = std::string("the ") + ob->name() + " output";
-    }
-  if (scene.output.checkpoint_interval > 0 && !checkpointable)
-    throw InputError("output.checkpoint_interval: " + blocker + " cannot be checkpointed");
   CheckpointObserver checkpoint(dir + "/checkpoint.bin", scene.output.checkpoint_interval,
                                 fingerprint_of(scene), *backend, list, scene.name,
                                 prepared.settle);

@@ -31,6 +31,7 @@ class UndoNewDirectory {
 
  private:
   std::string dir_;
+  void remove_made();
   std::vector<std::filesystem::path> made_;  // the path's directories that did not exist, outer first
   bool created_ = false, armed_ = false;
 };

@@ -163,7 +163,7 @@ void check_dump_equals_online(const fs::path& dir) {
   // tablets' automatic dt: said (it was silent, its frames dropped as after the duration).
   std::string err;
   run(kBinary + " analyze " + (dir / "run.dump").string() + " --scene " + kScene + kSets +
-          " --set tablets.diameter=0.005 --quiet --out " + (dir / "dump_other").string(),
+          " --set tablets.diameter=0.005 --out " + (dir / "dump_other").string(),
       dir / "dump_other.err", &err);
   EXPECT_NE(err.find("note: the dump's smallest tablet (r = "), std::string::npos) << err;
   // Times t = step dt differ from the run's accumulated times in the last digits only.

@@ -222,6 +222,12 @@ TEST(Cli, RefusedSettingsLeaveAnExistingOutputDirectoryAsItWas) {
   EXPECT_EQ(through.code, 2) << through.output;
   EXPECT_TRUE(fs::exists(d / "mine.txt"));
   EXPECT_FALSE(fs::exists(d / "n4"));
+  fs::create_directories(d / "keep");
+  write(d / "keep" / "mine.txt", "mine");
+  const Result beside = drumsim("run " + scene + refused + " --out " + (d / "n5/../keep").string());
+  EXPECT_EQ(beside.code, 2) << beside.output;
+  EXPECT_TRUE(fs::exists(d / "keep" / "mine.txt"));
+  EXPECT_FALSE(fs::exists(d / "n5"));
 }
 
 // Trace ids with no tablet (a sweep may vary the count, so not an error): reported in

@@ -222,6 +222,19 @@ TEST(CompareCli, InterruptedComparesSayWhatHappened) {
   EXPECT_FALSE(r["runs"][0]["ok"].get<bool>());
   EXPECT_TRUE(r["runs"][0]["interrupted"].get<bool>());
   EXPECT_NE(read_text(dir / "compare.md").find("| interrupted |"), std::string::npos);
+  // Killed mid-run (no report written): the same command takes the directory over again (it
+  // was "not empty and not an earlier compare's directory").
+  fs::remove_all(dir);
+  pid = drumsim::test::spawn_drumsim({"compare", scene, "--backends", "dem", "--out", dir.string(),
+                                      "--set", "simulation.settle=0.05", "--set",
+                                      "simulation.duration=60", "-q"});
+  wait_for(dir / "dem" / "seed0" / "trajectory.csv.tmp");
+  kill(pid, SIGKILL);
+  EXPECT_EQ(drumsim::test::wait_exit(pid), 128 + SIGKILL);
+  const auto again = drumsim::test::run_drumsim(
+      "compare " + scene + " --backends dem --out " + dir.string() +
+      " --set simulation.settle=0.05 --set simulation.duration=0.05 -q");
+  EXPECT_EQ(again.code, 0) << again.output;
   fs::remove_all(dir);
 }
 

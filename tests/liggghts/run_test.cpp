@@ -228,6 +228,10 @@ TEST(LiggghtsCli, ANewRunReplacesAnEarlierDeck) {
   ASSERT_EQ(drumsim("--backend liggghts --export-only --liggghts-walls primitive" + out), 0);
   EXPECT_FALSE(fs::exists(dir.path / "liggghts" / "meshes" / "drum.stl"));
   EXPECT_TRUE(fs::exists(dir.path / "liggghts" / liggghts::kDeckFile));
+  // A refused run (LIGGGHTS cannot checkpoint) leaves the earlier deck as it was.
+  EXPECT_NE(drumsim("--backend liggghts --set output.checkpoint_interval=0.01" + out), 0);
+  EXPECT_TRUE(fs::exists(dir.path / "liggghts" / liggghts::kDeckFile));
+  EXPECT_TRUE(fs::exists(dir.path / "liggghts" / "meshes" / "end_lo.stl"));
   ASSERT_EQ(drumsim("--backend dem" + out), 0);
   EXPECT_FALSE(fs::exists(dir.path / "liggghts"));
 }

@@ -66,6 +66,20 @@ class LiggghtsBackend final : public Backend {
     spec.walls = opt_.walls;
     spec.procs = opt_.procs;
     const std::vector<DeckFile> files = build_deck(model, state, spec);
+    // The programs first: a run refused for want of them must not have replaced the deck of
+    // an earlier run in this directory.
+    std::string exe, mpirun;
+    if (!opt_.export_only) {
+      if (const std::string why = liggghts_missing(); !why.empty()) throw InputError(why);
+      exe = find_liggghts();
+      if (opt_.procs > 1) {
+        mpirun = find_mpirun();
+        if (mpirun.empty())
+          throw InputError("--procs " + std::to_string(opt_.procs) +
+                           " needs `mpirun` on PATH (apt-get install openmpi-bin) or "
+                           "DRUMSIM_MPIRUN; or use --procs 1");
+      }
+    }
     clear_work_dir();
     write_deck(files, dir_);
 
@@ -78,16 +92,6 @@ class LiggghtsBackend final : public Backend {
     if (opt_.export_only) return;
 
     // Start LIGGGHTS on the deck.
-    if (const std::string why = liggghts_missing(); !why.empty()) throw InputError(why);
-    const std::string exe = find_liggghts();
-    std::string mpirun;
-    if (opt_.procs > 1) {
-      mpirun = find_mpirun();
-      if (mpirun.empty())
-        throw InputError("--procs " + std::to_string(opt_.procs) +
-                         " needs `mpirun` on PATH (apt-get install openmpi-bin) or "
-                         "DRUMSIM_MPIRUN; or use --procs 1");
-    }
     process_.start(command_line(exe, mpirun, opt_.procs, kDeckFile, kLogFile), dir_,
                    kScreenFile, launch_environment(opt_.procs));
   }
