@@ -168,7 +168,8 @@ int run_render(const RenderArgs& a) {
     const fs::path run_dir = fs::weakly_canonical(dir, ec);
     const fs::path target = a.out.empty() ? fs::path() : fs::weakly_canonical(a.out, ec);
     const fs::path frames_dir = run_dir / "frames";
-    const bool onto_frames = !target.empty() && (target == frames_dir || target.parent_path() == frames_dir);
+    const bool onto_frames =
+        !target.empty() && (target == frames_dir || target.parent_path() == frames_dir);
     const bool onto_final = !target.empty() && target == run_dir / "final.png";
     if (onto_frames || onto_final)
       throw InputError("--out " + a.out + ": that is the run's own " +

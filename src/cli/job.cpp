@@ -13,9 +13,9 @@
 #include <numeric>
 
 #include "backends/backend.h"
-#include "core/blob.h"
 #include "backends/liggghts/deck.h"
 #include "cli/observers.h"
+#include "core/blob.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/scene_io.h"

@@ -214,7 +214,8 @@ TEST(Cli, RefusedSettingsLeaveAnExistingOutputDirectoryAsItWas) {
   EXPECT_FALSE(fs::exists(d / "new"));
   // The parents it had to make go too; and a directory reached through one of them (new/../old)
   // had existed: it was removed with everything in it.
-  const std::string refused = " --set tablets.fill=0.05 --backend bullet --set backend.bullet.dt=1.0";
+  const std::string refused =
+      " --set tablets.fill=0.05 --backend bullet --set backend.bullet.dt=1.0";
   const Result deep = drumsim("run " + scene + refused + " --out " + (d / "n1/n2/n3").string());
   EXPECT_EQ(deep.code, 2) << deep.output;
   EXPECT_FALSE(fs::exists(d / "n1"));

@@ -52,7 +52,8 @@ TEST(MaterialLaws, HertzContactTimeAtThePapersSpeed) {
   for (double d : {0.002, 0.004}) {
     const double r = d / 2, mass = 2690 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
     const double tc = hertz_contact_time(mass / 2, r / 2, law.e_star, 0.3);
-    EXPECT_NEAR(tc, 2.868 * std::pow(mass * mass / 4 / (r / 2 * law.e_star * law.e_star * 0.3), 0.2),
+    EXPECT_NEAR(tc,
+                2.868 * std::pow(mass * mass / 4 / (r / 2 * law.e_star * law.e_star * 0.3), 0.2),
                 1e-12);
     EXPECT_GT(tc, 1.7e-3 * 0.95) << d;
     EXPECT_LT(tc, 3.4e-3 * 1.05) << d;

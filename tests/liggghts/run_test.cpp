@@ -219,7 +219,8 @@ TEST(LiggghtsCli, ExportOnlyWritesTheDeckIntoTheRunDirectory) {
 }
 
 // A new deck replaces the earlier one whole (a primitive-wall export after a mesh one left the
-// drum's mesh, meshes/drum.stl), and a run of another backend into the directory removes it (a DEM run left it).
+// drum's mesh, meshes/drum.stl), and a run of another backend into the directory removes it (a DEM
+// run left it).
 TEST(LiggghtsCli, ANewRunReplacesAnEarlierDeck) {
   TempDir dir("cli-redeck");
   const std::string out = " --out '" + dir.str() + "' --set simulation.duration=0.05";

@@ -238,8 +238,9 @@ std::unique_ptr<Backend> make_liggghts_backend(const BackendOptions& options) {
 std::string liggghts_missing() {
   if (!liggghts::find_liggghts().empty()) return "";
   const char* env = std::getenv("DRUMSIM_LIGGGHTS");
-  return (env && *env ? "DRUMSIM_LIGGGHTS=" + std::string(env) + " is not an executable; unset it, or "
-                      : std::string("LIGGGHTS is not installed (no `liggghts` on PATH); ")) +
+  return (env && *env
+              ? "DRUMSIM_LIGGGHTS=" + std::string(env) + " is not an executable; unset it, or "
+              : std::string("LIGGGHTS is not installed (no `liggghts` on PATH); ")) +
          kInstallHint;
 }
 
