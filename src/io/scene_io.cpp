@@ -36,6 +36,16 @@ std::string toml_vec(const Vec3& v) {
   return out + "]";
 }
 
+// The names a choice allows, quoted and comma-separated ("a", "b"): for its errors and its docs.
+std::string quoted_list(std::initializer_list<const char*> names) {
+  std::string out;
+  for (const char* n : names) {
+    if (!out.empty()) out += ", ";
+    out += toml_quote(n);
+  }
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Reader: takes values from a TOML tree, validates, records which keys were used.
 class TomlReader final : public SchemaVisitor {
@@ -255,8 +265,7 @@ class TomlReader final : public SchemaVisitor {
   }
   int read_choice(const toml::node* n, const char* key,
                   std::initializer_list<const char*> names) const {
-    std::string allowed;
-    for (const char* nm : names) allowed += std::string(allowed.empty() ? "" : ", ") + toml_quote(nm);
+    const std::string allowed = quoted_list(names);
     if (!n->is_string()) fail(n, key, "expected one of " + allowed + ", got " + type_name(n));
     const std::string s = *n->value<std::string>();
     int idx = 0;
@@ -386,8 +395,7 @@ class DocWriter final : public SchemaVisitor {
   }
   void choice(const char* k, int& v, std::initializer_list<const char*> names,
               const char* doc) override {
-    std::string allowed;
-    for (const char* n : names) allowed += std::string(allowed.empty() ? "" : ", ") + toml_quote(n);
+    const std::string allowed = quoted_list(names);
     row(k, "string", toml_quote(names.begin()[v]), allowed, "-", doc);
   }
   void number_or_auto(const char* k, double& v, Range r, const char* unit,
@@ -396,9 +404,9 @@ class DocWriter final : public SchemaVisitor {
   }
   void vec3_or_choice(const char* k, Vec3& v, int& mode, std::initializer_list<const char*> names,
                       int vector_mode, const char* unit, const char* doc) override {
-    std::string allowed;
-    for (const char* n : names) allowed += std::string(allowed.empty() ? "" : ", ") + toml_quote(n);
-    row(k, "string or [x, y, z]", mode == vector_mode ? toml_vec(v) : toml_quote(names.begin()[mode]),
+    const std::string allowed = quoted_list(names);
+    row(k, "string or [x, y, z]",
+        mode == vector_mode ? toml_vec(v) : toml_quote(names.begin()[mode]),
         allowed + " or a vector", unit, doc);
   }
 
