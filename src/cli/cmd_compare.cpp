@@ -12,7 +12,6 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <sstream>
 #include <system_error>
 
 #include "backends/backend.h"
@@ -30,15 +29,14 @@ std::atomic<bool> g_stop{false};
 extern "C" void on_compare_signal(int) { g_stop.store(true); }
 
 std::vector<std::string> parse_backends(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream ss(list);
-  std::string name;
+  if (list.find_first_not_of(" \t") == std::string::npos)
+    throw InputError("--backends: give at least one backend, e.g. dem,bullet");
   const std::vector<std::string> known = backend_names();
-  // (getline drops a trailing empty field: "dem," ran dem)
-  if (!list.empty() && list.find_last_not_of(" \t") != std::string::npos &&
-      list[list.find_last_not_of(" \t")] == ',')
-    throw InputError("--backends " + list + ": an empty name");
-  while (std::getline(ss, name, ',')) {
+  std::vector<std::string> out;
+  // Every field between commas, a trailing empty one too ("dem," ran dem).
+  for (std::size_t from = 0;;) {
+    const std::size_t comma = list.find(',', from);
+    std::string name = list.substr(from, comma == std::string::npos ? comma : comma - from);
     name.erase(0, name.find_first_not_of(" \t"));
     name.erase(name.find_last_not_of(" \t") + 1);
     if (name.empty()) throw InputError("--backends " + list + ": an empty name");
@@ -50,9 +48,9 @@ std::vector<std::string> parse_backends(const std::string& list) {
     if (std::find(out.begin(), out.end(), name) != out.end())
       throw InputError("--backends " + list + ": '" + name + "' given twice");
     out.push_back(name);
+    if (comma == std::string::npos) return out;
+    from = comma + 1;
   }
-  if (out.empty()) throw InputError("--backends: give at least one backend, e.g. dem,bullet");
-  return out;
 }
 
 // Diagnostics compare adds to a finished run (stored under "compare" in its record).

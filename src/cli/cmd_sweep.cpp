@@ -34,12 +34,6 @@ extern "C" void on_sweep_signal(int) {
   if (g_sweep_stop.exchange(true)) _exit(kExitInterrupted);
 }
 
-// Whether this build and machine can run a backend; `why` says why not.
-bool backend_available(const std::string& name, std::string& why) {
-  why = backend_unavailable(name);
-  return why.empty();
-}
-
 // --list: one line per run, in the order the sweep starts them (scheduled_before).
 void list_runs(const Study& study, std::vector<int> selected, const std::string& out) {
   std::stable_sort(selected.begin(), selected.end(),
@@ -221,8 +215,8 @@ Command add_sweep_command(CLI::App& app) {
             // Backends this machine cannot run are skipped (an explicitly asked one is an error).
             std::vector<std::pair<std::string, std::string>> skipped;
             for (const std::string& b : study.backends) {
-              std::string why;
-              if (backend_available(b, why)) continue;
+              const std::string why = backend_unavailable(b);
+              if (why.empty()) continue;
               if (!a->backends.empty()) throw InputError("--backend " + b + ": " + why);
               skipped.emplace_back(b, why);
               std::fprintf(stderr, "drumsim sweep: warning: skipping backend '%s': %s\n",
