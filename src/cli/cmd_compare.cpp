@@ -91,10 +91,7 @@ void check_compare_out(const std::string& out) {
   if (!fs::exists(out, ec)) return;
   if (!fs::is_directory(out, ec)) throw InputError("--out " + out + ": not a directory");
   if (fs::exists(out + "/compare.json", ec)) return;
-  if (fs::exists(out + "/scene.resolved.toml", ec))
-    throw InputError("--out " + out + ": a run's directory; a compare needs one of its own");
-  if (fs::exists(out + "/study.json", ec))
-    throw InputError("--out " + out + ": a sweep's directory; a compare needs one of its own");
+  refuse_other_output(out, "compare");
   if (!fs::is_empty(out, ec))
     throw InputError("--out " + out + ": not empty and not an earlier compare's directory; "
                      "choose another");

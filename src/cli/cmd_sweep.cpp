@@ -156,12 +156,7 @@ static void check_sweep_files(const std::string& dir) {
 // study.json and results.csv (the other's runs left unlisted beside them), exit 0; a run's or
 // a compare's directory took the sweep's files too.
 static void check_sweep_out(const std::string& out, const Study& study) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(out + "/scene.resolved.toml", ec))
-    throw InputError("--out " + out + ": a run's directory; a sweep needs one of its own");
-  if (fs::exists(out + "/compare.json", ec))
-    throw InputError("--out " + out + ": a compare directory; a sweep needs one of its own");
+  refuse_other_output(out, "sweep");
   std::ifstream in(out + "/study.json");
   if (!in) return;
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);

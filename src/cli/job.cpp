@@ -37,6 +37,19 @@ void ensure_output_dir(const std::string& dir) {
     throw InputError(dir + ": output directory is not writable");
 }
 
+void refuse_other_output(const std::string& out, const std::string& command) {
+  struct Marker {
+    const char* file;
+    const char* kind;
+  };
+  std::error_code ec;
+  for (const Marker& m : {Marker{"scene.resolved.toml", "run"}, Marker{"compare.json", "compare"},
+                          Marker{"study.json", "sweep"}})
+    if (m.kind != command && std::filesystem::exists(out + "/" + m.file, ec))
+      throw InputError("--out " + out + ": a " + m.kind + "'s directory; a " + command +
+                       " needs one of its own");
+}
+
 UndoNewDirectory::UndoNewDirectory(std::string dir) : dir_(std::move(dir)) {
   namespace fs = std::filesystem;
   // Only the directories this creates are its to remove: it makes the path one component at a

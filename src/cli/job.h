@@ -73,6 +73,11 @@ Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,
 // Creates a directory (and parents) and checks it is writable; InputError otherwise.
 void ensure_output_dir(const std::string& dir);
 
+// --out of `command` ("sweep" or "compare") onto an existing directory of another command's
+// output — a run's (scene.resolved.toml), a compare's (compare.json), a sweep's (study.json) —
+// is an InputError: their files would be mixed with that output's.
+void refuse_other_output(const std::string& out, const std::string& command);
+
 // Statistics that came out empty (no spray zone in any sample, or no tablet ever sprayed): a
 // warning on stderr saying why, also with --quiet. For run and analyze alike.
 void warn_if_nothing_sprayed(const nlohmann::json& summary);
