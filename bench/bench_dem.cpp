@@ -137,6 +137,7 @@ int main(int argc, char** argv) {
         auto dem = make_backend("dem", o);
         State s = p.state;
         dem->init(p.model, s);
+        dem->set_contact_history(p.contacts);
         const auto t0 = std::chrono::steady_clock::now();
         dem->step(p.model, s, steps);
         wall[c] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

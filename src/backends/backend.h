@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/blob.h"
+#include "core/contact_history.h"
 #include "core/model.h"
 
 namespace drumsim {
@@ -47,6 +48,14 @@ class Backend {
   // Advances `state` by n_steps of model.dt, writing positions, velocities, angular velocities,
   // orientations, time, step and drum angle back. Throws RunError on instability.
   virtual void step(const Model& model, State& state, int n_steps) = 0;
+  // The contacts' tangential springs now, by tablet index, for a run that continues from this
+  // state in another backend (the rotation after settling); empty when the backend keeps none
+  // in that form.
+  virtual ContactHistory contact_history() const { return {}; }
+  // Continues from those springs: after init(), before the first step. Bullet and LIGGGHTS
+  // ignore them (their contacts start unloaded); the DEM takes every listed pair's and wall's.
+  // Throws InputError when they do not fit the model (tablet or wall counts).
+  virtual void set_contact_history(const ContactHistory&) {}
   // Largest overlap / min(R_i, R_j) seen since init (0 for backends that cannot tell).
   virtual double max_overlap_ratio() const = 0;
   // Checkpoints: the backend's private state (contact history, neighbour list, forces), so that

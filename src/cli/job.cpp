@@ -358,6 +358,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   if (!o.export_only && scene.output.checkpoint_interval > 0 && !checkpointable)
     throw InputError("output.checkpoint_interval: " + blocker + " cannot be checkpointed");
   backend->init(model, state);
+  if (!resume) backend->set_contact_history(prepared.contacts);  // the settled bed's springs
 
   // Export only: the deck is written; record where and stop before rotating.
   if (o.export_only) {

@@ -142,6 +142,7 @@ Prepared prepare(const Scene& scene, const SettleProgress& progress) {
       if ((r.time >= t_min && r.at_rest) || r.time >= t_max) break;
     }
     r.max_overlap_ratio = dem->max_overlap_ratio();
+    p.contacts = dem->contact_history();  // the rotation continues from them, not from zero
     r.fill_fraction = bed_fill_fraction(p.model, p.state);
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     // Rotation starts from rest at t = 0 with the drum at angle 0.

@@ -5,6 +5,7 @@
 #include <functional>
 #include <string>
 
+#include "core/contact_history.h"
 #include "core/model.h"
 #include "core/scene.h"
 #include "core/timestep.h"
@@ -28,6 +29,7 @@ inline constexpr std::int64_t kMaxTablets = 5'000'000;
 struct Prepared {
   Model model;             // for rotation (omega from the scene)
   State state;             // settled, time = 0
+  ContactHistory contacts;  // the settled bed's tangential springs (empty: tablets.initial)
   TimeStepInfo timestep;
   SettleReport settle;
 };

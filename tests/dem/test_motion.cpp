@@ -199,6 +199,24 @@ TEST(Motion, ObliqueSlidingImpactObeysCoulomb) {
 namespace drumsim::test {
 namespace {
 
+// The tablet of the next two tests: see the first.
+struct StickingTablet {
+  static constexpr double kG = 9.81, kV0 = 1e-4, kDt = 1e-5;
+  Scene scene = bare_scene(1.0, 1.0);
+  double period = 0;
+  TabletSet start;
+  StickingTablet() {
+    scene.world.gravity = {0, -kG, 0};
+    scene.planes.push_back({{0, 0, 0}, {0, 1, 0}});
+    const double m = mass_of(scene, kR);
+    const PairLaw law = make_pair_law(scene.tablet_material, scene.wall_material, 1.0, 1.0);
+    const double delta0 = std::pow(m * kG / (4.0 / 3.0 * law.e_star * std::sqrt(kR)), 2.0 / 3.0);
+    const double kt = 8 * law.g_star * std::sqrt(kR * delta0);
+    period = 2 * std::numbers::pi / std::sqrt(7 * kt / (2 * m));
+    start = tablets({{0, kR - delta0, 0}}, {{kV0, 0, 0}}, kR);
+  }
+};
+
 // The Mindlin tangential spring in the sticking regime, which the sliding tests cannot see (a
 // factor 2 in k_t passed them all; 2026-12-16 physics review). A tablet resting on a plane at
 // its static Hertz overlap, nudged sideways at v0 = 0.1 mm/s without spin, with e = 1 (no
@@ -207,16 +225,9 @@ namespace {
 // omega^2 = 7 k_t / (2 m), and the centre's speed swings between v0 and 3/7 v0 about 5/7 v0.
 // Period from successive upward crossings of 5/7 v0, to 0.5 %; the swing to 1 %.
 TEST(Springs, StickingTabletOscillatesWithTheMindlinStiffness) {
-  const double g = 9.81, v0 = 1e-4, dt = 1e-5;
-  Scene s = bare_scene(1.0, 1.0);
-  s.world.gravity = {0, -g, 0};
-  s.planes.push_back({{0, 0, 0}, {0, 1, 0}});
-  const double m = mass_of(s, kR);
-  const PairLaw law = make_pair_law(s.tablet_material, s.wall_material, 1.0, 1.0);
-  const double delta0 = std::pow(m * g / (4.0 / 3.0 * law.e_star * std::sqrt(kR)), 2.0 / 3.0);
-  const double kt = 8 * law.g_star * std::sqrt(kR * delta0);
-  const double period = 2 * std::numbers::pi / std::sqrt(7 * kt / (2 * m));
-  Sim sim(s, tablets({{0, kR - delta0, 0}}, {{v0, 0, 0}}, kR), dt);
+  const StickingTablet st;
+  const double v0 = st.kV0, dt = st.kDt, period = st.period;
+  Sim sim(st.scene, st.start, dt);
   std::vector<double> ups;
   double v_min = v0, v_max = 0, prev = sim.v(0).x;
   while (sim.state.time < 5.5 * period) {
@@ -232,6 +243,43 @@ TEST(Springs, StickingTabletOscillatesWithTheMindlinStiffness) {
   EXPECT_NEAR(measured, period, 0.005 * period);
   EXPECT_NEAR(v_max, v0, 0.01 * v0);
   EXPECT_NEAR(v_min, 3.0 / 7.0 * v0, 0.01 * v0);
+}
+
+// The wall springs survive a hand-over to a new backend (contact_history, then
+// set_contact_history after init): the sticking tablet above, handed over where it crosses its
+// mean speed 5/7 v0 upwards — its spring then at full stretch, the contact point at rest —
+// swings on between v0 and 3/7 v0 (to 1 %). Handed over without them, the spring starts at
+// zero and the tablet just rolls on at 5/7 v0: its swing falls below 2 % of v0.
+TEST(Springs, AHandedOverTabletKeepsItsWallSpring) {
+  const StickingTablet st;
+  const double v0 = st.kV0, mid = 5.0 / 7.0 * v0;
+  for (bool carry : {true, false}) {
+    Sim sim(st.scene, st.start, st.kDt);
+    // Past half a period, on to the next upward crossing of the mean speed.
+    double prev = sim.v(0).x;
+    while (sim.state.time < 0.5 * st.period || !(prev < mid && sim.v(0).x >= mid)) {
+      prev = sim.v(0).x;
+      sim.step();
+    }
+    const ContactHistory h = sim.backend->contact_history();
+    ASSERT_EQ(h.walls, sim.model.wall_count());
+    ASSERT_EQ(h.wall_springs.size(), 3u * h.walls);
+    EXPECT_GT(std::abs(h.wall_springs[3 * 3]), 0.0);  // the plane's slot, stretched along x
+    auto next = make_backend("dem", BackendOptions{});
+    next->init(sim.model, sim.state);
+    if (carry) next->set_contact_history(h);
+    double v_min = v0, v_max = 0;
+    for (const double end = sim.state.time + 1.5 * st.period; sim.state.time < end;) {
+      next->step(sim.model, sim.state, 1);
+      v_min = std::min(v_min, sim.v(0).x), v_max = std::max(v_max, sim.v(0).x);
+    }
+    if (carry) {
+      EXPECT_NEAR(v_max, v0, 0.01 * v0);
+      EXPECT_NEAR(v_min, 3.0 / 7.0 * v0, 0.01 * v0);
+    } else {
+      EXPECT_LT(v_max - v_min, 0.02 * v0);
+    }
+  }
 }
 
 // The end walls move with the drum when rotating (velocity Omega z x c at the contact point,

@@ -258,13 +258,66 @@ class DemBackend final : public Backend {
     size_scratch();
     barrier_.reset(1);
     rebuild(0, 1);
-    // The first step's half kick needs the forces of the initial state, with the springs as
-    // they are: evaluated at dt = 0 (the contact law integrates the slip over dt, and at m_.dt
-    // every spring of a touching contact started a step ahead; 2026-12-16 review).
-    Model now = m_;
-    now.dt = 0;
-    ThreadFlags flags;
-    sweep(now, w_, 0, Sweep::kForces, 0, w_.step, flags);
+    evaluate_initial_forces();
+  }
+
+  // Pairs in the caller's numbering (i < j, i's side), sorted; walls per caller's tablet.
+  ContactHistory contact_history() const override {
+    ContactHistory h;
+    const int n = m_.n;
+    const std::size_t row = 3 * static_cast<std::size_t>(n_walls_);
+    h.walls = n_walls_;
+    h.wall_springs.resize(wall_history_.size());
+    for (int a = 0; a < n; ++a)
+      std::copy_n(&wall_history_[row * a], row, &h.wall_springs[row * order_[a]]);
+    for (int a = 0; a < n; ++a)
+      for (int k = neighbors_.pair_begin(a); k < neighbors_.pair_end(a); ++k) {
+        const double* s = neighbors_.history(k);
+        if (s[0] == 0 && s[1] == 0 && s[2] == 0) continue;  // open (or not yet loaded)
+        const int i = order_[a], j = order_[neighbors_.partner(k)];
+        const double sign = i < j ? 1.0 : -1.0;  // s_ji = -s_ij
+        h.pairs.push_back(
+            {std::min(i, j), std::max(i, j), {sign * s[0], sign * s[1], sign * s[2]}});
+      }
+    std::sort(h.pairs.begin(), h.pairs.end(), pair_before);
+    return h;
+  }
+
+  // Every listed pair takes its spring from h (zero when h has none: the contact is open), every
+  // tablet its wall springs; then the initial forces again, with them.
+  void set_contact_history(const ContactHistory& h) override {
+    if (h.empty()) return;
+    const int n = m_.n;
+    const std::size_t row = 3 * static_cast<std::size_t>(n_walls_);
+    if (h.walls != n_walls_ || h.wall_springs.size() != row * n)
+      throw InputError("contact history: " + std::to_string(h.wall_springs.size() / 3) +
+                       " wall springs for " + std::to_string(h.walls) + " walls, the scene has " +
+                       std::to_string(n) + " tablets and " + std::to_string(n_walls_) + " walls");
+    std::vector<ContactHistory::Pair> pairs = h.pairs;
+    std::sort(pairs.begin(), pairs.end(), pair_before);
+    for (const auto& p : pairs)
+      if (p.i < 0 || p.i >= p.j || p.j >= n)
+        throw InputError("contact history: pair (" + std::to_string(p.i) + ", " +
+                         std::to_string(p.j) + ") is not two of the " + std::to_string(n) +
+                         " tablets in increasing order");
+    for (int a = 0; a < n; ++a)
+      std::copy_n(&h.wall_springs[row * order_[a]], row, &wall_history_[row * a]);
+    for (int a = 0; a < n; ++a)
+      for (int k = neighbors_.pair_begin(a); k < neighbors_.pair_end(a); ++k) {
+        const int i = order_[a], j = order_[neighbors_.partner(k)];
+        ContactHistory::Pair key;
+        key.i = std::min(i, j);
+        key.j = std::max(i, j);
+        const auto it = std::lower_bound(pairs.begin(), pairs.end(), key, pair_before);
+        const bool found = it != pairs.end() && it->i == key.i && it->j == key.j;
+        const double sign = i < j ? 1.0 : -1.0;
+        for (int c = 0; c < 3; ++c) neighbors_.history(k)[c] = found ? sign * it->spring[c] : 0.0;
+      }
+    for (std::size_t c = 0; c < cross_.size(); ++c)
+      for (int a = 0; a < 3; ++a) cross_hist_[3 * c + a] = neighbors_.history(cross_[c])[a];
+    std::fill(force_.begin(), force_.end(), 0.0);
+    std::fill(torque_.begin(), torque_.end(), 0.0);
+    evaluate_initial_forces();
   }
 
   // The caller's state in, n_steps on the backend's own (spatially sorted) copy, and back out.
@@ -368,6 +421,21 @@ class DemBackend final : public Backend {
       max_overlap_ = std::max(max_overlap_, t.max_overlap);
       if (t.failure.kind && t.failure.key < failure.key) failure = t.failure;
     }
+  }
+
+  // The first step's half kick needs the forces of the initial state, with the springs as they
+  // are: evaluated at dt = 0 (the contact law integrates the slip over dt, and at m_.dt every
+  // spring of a touching contact started a step ahead; 2026-12-16 review). force_ and torque_
+  // are zero on entry.
+  void evaluate_initial_forces() {
+    Model now = m_;
+    now.dt = 0;
+    ThreadFlags flags;
+    sweep(now, w_, 0, Sweep::kForces, 0, w_.step, flags);
+  }
+
+  static bool pair_before(const ContactHistory::Pair& a, const ContactHistory::Pair& b) {
+    return a.i != b.i ? a.i < b.i : a.j < b.j;
   }
 
   // Cross pairs [c0, c1)'s springs back into the neighbour list (before a build or a checkpoint).
