@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "core/blob.h"
@@ -122,6 +123,16 @@ State make_state(const TabletSet& t) {
   s.vel.assign(t.vel.begin(), t.vel.end());
   s.omega.assign(t.omega.begin(), t.omega.end());
   return s;
+}
+
+std::string fell_out_message(const Model& m, int id, double t, double z) {
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "tablet %d fell out of the drum's open end at t = %.6f s (z = %.4g m, the drum "
+                "ends at +-%.4g m): drum.end_walls = \"none\" leaves both ends open; use "
+                "\"rotating\" or \"stationary\" end walls",
+                id, t, z, m.drum_half_length);
+  return buf;
 }
 
 std::uint64_t state_hash(const State& s) {

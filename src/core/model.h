@@ -2,6 +2,7 @@
 // State: everything that changes, as structure-of-arrays. A backend advances a State under a
 // Model; analysis and rendering read a State (plus Model geometry) and never see a backend.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -65,6 +66,19 @@ struct Model {
 
   int wall_count() const { return 3 + static_cast<int>(planes.size()); }
 };
+
+// Where a tablet centred at x is against the drum (the backends' guards): inside, through its
+// walls (a tablet that tunnelled: the run is unstable), or past an open end (drum.end_walls =
+// "none": it fell out of the drum).
+enum class DrumExit { kInside, kThroughWall, kOpenEnd };
+inline DrumExit drum_exit(const Model& m, double x, double y, double z) {
+  if (!m.drum_enabled) return DrumExit::kInside;
+  if (x * x + y * y > m.drum_radius * m.drum_radius) return DrumExit::kThroughWall;
+  if (std::abs(z) <= m.drum_half_length) return DrumExit::kInside;
+  return m.end_walls == EndWalls::kNone ? DrumExit::kOpenEnd : DrumExit::kThroughWall;
+}
+// The guards' message for a tablet that fell out of an open end (no smaller dt helps).
+std::string fell_out_message(const Model& m, int id, double t, double z);
 
 // Changing state, structure of arrays. Orientation quaternions are (w, x, y, z).
 struct State {

@@ -68,7 +68,8 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
            "Axial length; the drum spans z in [-L/2, L/2].");
   v.number("rpm", s.drum.rpm, Range::between(-1e4, 1e4), "rev/min", "Rotation speed about +z.");
   v.choice("end_walls", as_int(s.drum.end_walls), {"rotating", "stationary", "none"},
-           "Flat end walls at z = +-L/2: turning with the drum, fixed, or absent.");
+           "Flat end walls at z = +-L/2: turning with the drum, fixed, or absent (an open "
+           "drum: a tablet whose centre passes an end stops the run, exit 1).");
   v.end_table();
 
   v.begin_table("material", "Materials.");

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "core/blob.h"
+#include "core/error.h"
 #include "dem_fixture.h"
 
 namespace drumsim::test {
@@ -348,6 +349,48 @@ TEST(Springs, InitDoesNotAdvanceTheTangentialSprings) {
   in1.get_vector(wall_springs);
   const double plane_slot = 3 * 3;  // slots 0-2: cylinder and end walls; 3: the plane
   EXPECT_NEAR(wall_springs[plane_slot], v * dt, 0.01 * v * dt);
+}
+
+}  // namespace
+}  // namespace drumsim::test
+
+namespace drumsim::test {
+namespace {
+
+// drum.end_walls = "none" leaves the drum open: a tablet that passes an end has fallen out, and
+// every backend's guard stops the run there, saying so (the run used to go on with the tablets
+// spilling along z, exit 0: 2026-12-16 review). With end walls the same tablet bounces back.
+TEST(Walls, ATabletLeavingAnOpenDrumStopsTheRun) {
+  for (const char* backend : {"dem", "bullet"}) {
+    if (!backend_unavailable(backend).empty()) continue;
+    for (EndWalls mode : {EndWalls::kNone, EndWalls::kStationary}) {
+      Scene s = bare_scene(0.9, 0.3);
+      s.drum.enabled = true;
+      s.bullet.dt = 1e-4;
+      s.drum.end_walls = mode;
+      const double h = 0.5 * s.drum.length;
+      const TabletSet t = tablets({{0, 0, h - 2 * kR}}, {{0, 0, 0.5}}, kR);
+      const Model model = compile_model(s, t.radius, 1e-4);
+      State state = make_state(t);
+      auto b = make_backend(backend, BackendOptions{});
+      b->init(model, state);
+      std::string error;
+      try {
+        for (int k = 0; k < 500; ++k) b->step(model, state, 1);  // 0.05 s: 25 mm at 0.5 m/s
+      } catch (const RunError& e) {
+        error = e.what();
+      }
+      if (mode == EndWalls::kNone) {
+        EXPECT_NE(error.find("tablet 0 fell out of the drum's open end"), std::string::npos)
+            << backend << ": " << error;
+        EXPECT_NE(error.find("drum.end_walls = \"none\""), std::string::npos) << error;
+        EXPECT_GT(state.position(0).z, h - kR) << backend;
+      } else {
+        EXPECT_EQ(error, "") << backend;
+        EXPECT_LT(state.velocity(0).z, 0.0) << backend << ": bounced off the end wall";
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -100,13 +100,10 @@ class BulletBackend final : public Backend {
       const Vec3 x = s.position(i), v = s.velocity(i);
       const bool finite = std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z) &&
                           std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-      bool outside = false;
-      if (model.drum_enabled) {
-        outside = std::hypot(x.x, x.y) > model.drum_radius;
-        if (model.end_walls != EndWalls::kNone)
-          outside = outside || std::abs(x.z) > model.drum_half_length;
-      }
-      if (finite && !outside) continue;
+      const DrumExit exit = drum_exit(model, x.x, x.y, x.z);
+      if (finite && exit == DrumExit::kInside) continue;
+      if (finite && exit == DrumExit::kOpenEnd)
+        throw RunError("bullet: " + fell_out_message(model, s.id[i], s.time, x.z));
       char buf[512];
       std::snprintf(buf, sizeof buf,
                     "bullet: unstable at step %lld (t = %.6f s): tablet %d %s (x = %.4g %.4g "

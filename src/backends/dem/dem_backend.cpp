@@ -67,7 +67,7 @@ constexpr std::size_t kTabletArrays = 11;
 
 // What stopped a step (first failure in tablet order), reported after the parallel region.
 struct Failure {
-  int kind = 0;  // 0 none, 1 overlap, 2 non-finite, 3 left the drum
+  int kind = 0;  // 0 none, 1 overlap, 2 non-finite, 3 through the drum wall, 4 out of an open end
   int i = -1, j = -1;
   double value = 0;
   // Place in (tablet, pair) order: owner i, then the pair index; a tablet's own checks (walls,
@@ -797,14 +797,9 @@ class DemBackend final : public Backend {
     } else {
       const Vec3 x = s.position(i);
       const bool finite = std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z);
-      bool outside = false;
-      if (model.drum_enabled) {
-        outside = x.x * x.x + x.y * x.y > model.drum_radius * model.drum_radius;
-        if (model.end_walls != EndWalls::kNone)
-          outside = outside || std::abs(x.z) > model.drum_half_length;
-      }
-      if (finite && !outside) return;
-      fail = {finite ? 3 : 2, i, -1, 0};
+      const DrumExit exit = drum_exit(model, x.x, x.y, x.z);
+      if (finite && exit == DrumExit::kInside) return;
+      fail = {!finite ? 2 : exit == DrumExit::kThroughWall ? 3 : 4, i, -1, 0};
     }
     fail.key = failure_key(i, -1);  // after all of i's pairs
     if (fail.key < flags.failure.key) flags.failure = fail;
@@ -1199,6 +1194,7 @@ class DemBackend final : public Backend {
     char buf[512];
     const double dt_hint = 0.5 * model.dt;
     const Vec3 x = s.position(f.i);
+    if (f.kind == 4) return fell_out_message(model, s.id[f.i], s.time, x.z);
     if (f.kind == 1) {
       const std::string who = f.j >= 0 ? "tablets " + std::to_string(s.id[f.i]) + " and " +
                                              std::to_string(s.id[f.j])

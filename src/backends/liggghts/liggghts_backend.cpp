@@ -191,6 +191,12 @@ class LiggghtsBackend final : public Backend {
                     100 * o.ratio, 100 * model.max_overlap);
       fail(s, target, who + buf);
     }
+    for (int i = 0; i < s.n; ++i)
+      if (drum_exit(model, s.pos[3 * i], s.pos[3 * i + 1], s.pos[3 * i + 2]) ==
+          DrumExit::kOpenEnd) {
+        process_.stop();
+        throw RunError("liggghts: " + fell_out_message(model, s.id[i], s.time, s.pos[3 * i + 2]));
+      }
   }
 
   [[noreturn]] void fail(const State& s, std::int64_t target, const std::string& what) {
