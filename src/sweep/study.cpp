@@ -374,6 +374,7 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
       axis.where = r.where(&at);
       axis.key = r.string(at, ap, "key", "");
       if (axis.key.empty()) r.fail(&at, ap + ".key", "missing: the scene key to vary");
+      axis.key_where = r.where(at.get("key"));
       const toml::node* values = r.get(at, ap, "values");
       const toml::array* va = values ? values->as_array() : nullptr;
       if (!va || va->empty()) r.fail(values ? values : &at, ap + ".values", "expected a non-empty array");
@@ -381,6 +382,9 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
       for (const toml::node& e : *va) {
         const std::string v = value_text(e);
         if (v.empty()) r.fail(values, ap + ".values", "expected scene values");
+        // (the runs merged into one point, and the trends compared it with itself)
+        if (std::find(axis.values.begin(), axis.values.end(), v) != axis.values.end())
+          r.fail(&e, ap + ".values", "value " + v + " given twice");
         axis.values.push_back(v);
       }
       axis.labels = r.strings(at, ap, "labels", false);
@@ -417,13 +421,21 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
 
   // Each setting on its own over the base scene, so that an error names its own line.
   for (const StudySeries& s : st.series) {
-    std::vector<StudySetting> all = s.set;
+    struct Check {
+      StudySetting setting;
+      std::string key_where;  // where an unknown key is named
+    };
+    std::vector<Check> all;
+    for (const StudySetting& x : s.set) all.push_back({x, x.where});
     for (const StudyAxis& a : s.vary)
-      for (const std::string& v : a.values) all.push_back({a.key, v, a.where});
-    for (const StudySetting& one : all) try {
-        load_scene(st.base_scene, {one.key + "=" + one.value});
+      for (const std::string& v : a.values) all.push_back({{a.key, v, a.where}, a.key_where});
+    for (const Check& one : all) try {
+        load_scene(st.base_scene, {one.setting.key + "=" + one.setting.value});
       } catch (const InputError& e) {
-        throw InputError(one.where + ": series '" + s.name + "': " + bare_message(e.what()));
+        const std::string message = bare_message(e.what());
+        const bool key = message.find("unknown key") != std::string::npos;
+        throw InputError((key ? one.key_where : one.setting.where) + ": series '" + s.name +
+                         "': " + message);
       }
   }
   for (const StudySetting& one : st.set) {

@@ -28,7 +28,8 @@ struct StudyAxis {
   std::string key;                  // scene key path, e.g. "drum.rpm"
   std::vector<std::string> values;  // TOML value text
   std::vector<std::string> labels;  // legend labels, one per value (empty: "key = value")
-  std::string where;
+  std::string where;                // of the values (value errors)
+  std::string key_where;            // of the key (unknown-key errors)
 };
 
 struct StudySeries {

@@ -176,6 +176,35 @@ values = [50.0]
       << e;
 }
 
+// An unknown varied key names the key's line, not the values' (line 9, not 7; 2026-12-16
+// walkthrough); a value given twice in one axis is refused (its runs merged into one point and
+// trends.md compared it with itself: "does not hold").
+TEST(Study, UnknownVariedKeyNamesItsLineAndRepeatedValuesAreErrors) {
+  const std::string p = write_study("varykey", R"(
+[[series]]
+name = "speed"
+[[series.vary]]
+values = [30.0, 60.0]
+labels = ["slow", "fast"]
+key = "drum.rpmm"
+)");
+  const std::string e = error_of(p);
+  EXPECT_NE(e.find("varykey.toml:9: series 'speed': key 'drum.rpmm': unknown key"),
+            std::string::npos)
+      << e;
+  const std::string twice = write_study("varytwice", R"(
+[[series]]
+name = "speed"
+[[series.vary]]
+key = "drum.rpm"
+values = [30.0, 50.0, 30.0]
+)");
+  EXPECT_NE(error_of(twice).find("varytwice.toml:8: key 'series[0].vary[0].values': value 30.0 "
+                                 "given twice"),
+            std::string::npos)
+      << error_of(twice);
+}
+
 TEST(Study, AVariedKeyCannotBeSetForTheWholeStudy) {
   const std::string p = write_study("varied", kTwoByTwo);
   const std::string e = error_of(p, {"drum.rpm=60"});
