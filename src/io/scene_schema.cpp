@@ -92,7 +92,9 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
             "Number of tablets; 0 = derive from fill. Exclusive with fill.");
   v.set_active(!from_csv && s.tablets.count == 0);
   v.number("fill", s.tablets.fill, {0, 0.6, true, false}, "-",
-           "Bulk bed volume / drum volume in (0, 0.6]; N = fill V_drum phi / V_tablet.");
+           "Bulk bed volume / drum volume in (0, 0.6]; N = fill V_drum phi / V_tablet. The "
+           "random fill holds 0.6 of one size in the default drum; a size spread holds less "
+           "(its lattice is spaced by the largest tablet).");
   v.number("packing_fraction", s.tablets.packing_fraction, {0, 0.74, true, false}, "-",
            "Solid fraction phi of the bulk bed used to turn fill into a count.");
   v.set_active(true);

@@ -26,26 +26,21 @@ struct Rng {
   }
 };
 
-}  // namespace
+// The random fill's lattices, widest first (see make_random_fill): spacing and jitter (per
+// axis, at most) in r_max; spacing - 2 jitter = 2.02, a gap of at least 0.02 r_max.
+struct Lattice {
+  double spacing, jitter;
+};
+constexpr Lattice kLattices[] = {{2.2, 0.09}, {2.1, 0.04}, {2.05, 0.015}, {2.03, 0.005}};
 
-TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
-  Rng rng(seed);
-  const double r_mean = 0.5 * scene.tablets.diameter;
-  const double r_sd = 0.5 * scene.tablets.diameter_std;
+struct Site { double x, y, z, key; };
+constexpr auto higher = [](const Site& p, const Site& q) { return p.key < q.key; };
 
-  // Radii: normal, truncated at +-2 sigma and to [0.5, 1.5] x mean.
-  std::vector<double> radius(count, r_mean);
-  if (r_sd > 0)
-    for (double& r : radius) {
-      do {
-        r = r_mean + r_sd * rng.normal();
-      } while (std::abs(r - r_mean) > 2 * r_sd || r < 0.5 * r_mean || r > 1.5 * r_mean);
-    }
-  const double r_max = count ? *std::max_element(radius.begin(), radius.end()) : r_mean;
-
-  // Lattice sites inside the container, with one random offset for the whole lattice.
-  const double a = 2.2 * r_max;
-  const double margin = 1.2 * r_max;  // > r_max + sqrt(3) jitter: clear of the walls
+// Lattice sites of spacing a inside the container, with one random offset for the whole
+// lattice: the `count` lowest (along gravity; ties in random order) into `sites`, as a heap.
+// Returns how many sites there are in all.
+std::int64_t scan_sites(const Scene& scene, int count, double a, double margin, Rng& rng,
+                        std::vector<Site>& sites) {
   double lo[3], hi[3];
   if (scene.drum.enabled) {
     const double rd = 0.5 * scene.drum.diameter, hl = 0.5 * scene.drum.length;
@@ -76,9 +71,7 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
   // Lowest sites first (along gravity), ties in random order: the `count` lowest are kept in a
   // max-heap as the scan finds them (memory for count sites, not for all of them); the keys
   // take one random number per site in scan order, as when they were all kept and sorted.
-  struct Site { double x, y, z, key; };
-  const auto higher = [](const Site& p, const Site& q) { return p.key < q.key; };
-  std::vector<Site> sites;
+  sites.clear();
   sites.reserve(static_cast<std::size_t>(count));
   std::int64_t found = 0;
   const Vec3 g = norm(scene.world.gravity) > 0 ? normalized(scene.world.gravity) : Vec3{0, -1, 0};
@@ -107,14 +100,47 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
           std::push_heap(sites.begin(), sites.end(), higher);
         }
       }
+  return found;
+}
+
+}  // namespace
+
+TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
+  Rng rng(seed);
+  const double r_mean = 0.5 * scene.tablets.diameter;
+  const double r_sd = 0.5 * scene.tablets.diameter_std;
+
+  // Radii: normal, truncated at +-2 sigma and to [0.5, 1.5] x mean.
+  std::vector<double> radius(count, r_mean);
+  if (r_sd > 0)
+    for (double& r : radius) {
+      do {
+        r = r_mean + r_sd * rng.normal();
+      } while (std::abs(r - r_mean) > 2 * r_sd || r < 0.5 * r_mean || r > 1.5 * r_mean);
+    }
+  const double r_max = count ? *std::max_element(radius.begin(), radius.end()) : r_mean;
+
+  // Lattice sites inside the container (scan_sites): 2.2 r_max apart unless the tablets do not
+  // fit, then the first of kLattices that holds them (a fill of 0.6 in the default drum needs
+  // 2.05); the jitter shrinks with the spacing.
+  const double margin = 1.2 * r_max;  // > r_max + sqrt(3) jitter: clear of the walls
+  std::vector<Site> sites;
+  double jitter = 0;
+  std::int64_t found = 0;
+  for (const Lattice& lattice : kLattices) {
+    found = scan_sites(scene, count, lattice.spacing * r_max, margin, rng, sites);
+    jitter = lattice.jitter * r_max;
+    if (found >= count) break;
+  }
   if (found < count)
     throw InputError(
         where_given(scene, {"tablets.count", "tablets.fill"}) + "tablets: " +
         std::to_string(count) + " tablets do not fit " +
         (scene.drum.enabled
              ? "into the drum (" + std::to_string(found) +
-                   " places at the fill spacing, inside the drum and its planes); lower "
-                   "tablets.count or tablets.fill"
+                   " places inside the drum and its planes on the random fill's densest "
+                   "lattice, 2.03 r_max apart); lower tablets.count or tablets.fill, or give "
+                   "tablets.initial"
              : "on the tablets' side of the planes (" + std::to_string(found) +
                    " places in the fill cube above the origin that the count sizes); move the "
                    "planes or give tablets.initial"));
@@ -128,7 +154,6 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
   t.pos.resize(3 * count);
   t.vel.assign(3 * count, 0.0);
   t.omega.assign(3 * count, 0.0);
-  const double jitter = 0.09 * r_max;
   for (int i = 0; i < count; ++i) {
     t.pos[3 * i] = sites[i].x + jitter * (2 * rng.uniform() - 1);
     t.pos[3 * i + 1] = sites[i].y + jitter * (2 * rng.uniform() - 1);

@@ -8,6 +8,7 @@
 
 #include "backends/backend.h"
 #include "io/scene_io.h"
+#include "sim/fill.h"
 #include "sim/prepare.h"
 
 namespace drumsim {
@@ -57,6 +58,42 @@ TEST(Drum, BedLiftsAndFormsAnInclinedSurface) {
   RecordProperty("centroid_angle_deg", std::to_string(centroid_angle));
   RecordProperty("surface_angle_deg", std::to_string(surface_angle));
   std::printf("centroid angle %.1f deg, surface angle %.1f deg\n", centroid_angle, surface_angle);
+}
+
+}  // namespace
+}  // namespace drumsim
+
+namespace drumsim {
+namespace {
+
+// The random fill's lattice is 2.2 r_max apart; a fill that does not fit there takes a tighter
+// one (2.1, 2.05, 2.03 r_max) with a smaller jitter. Fill 0.6 of the default drum (1,822 tablets,
+// the schema's upper end) used to be refused ("do not fit", above ~0.47); now every pair of the
+// fill is at least 2.02 r_max apart (centre to centre: a gap of 0.02 r_max) and every tablet is
+// inside the drum. Fill 0.3 keeps the 2.2 lattice: its nearest pair is farther apart.
+TEST(Fill, DenseFillsTakeATighterLatticeAndKeepTheirGap) {
+  double nearest[2] = {};
+  for (int k = 0; k < 2; ++k) {
+    const Scene scene = load_scene(std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
+                                   {k ? "tablets.fill=0.6" : "tablets.fill=0.3"});
+    const std::int64_t count = tablets_for_fill(scene);
+    const TabletSet t = make_random_fill(scene, static_cast<int>(count), 1);
+    ASSERT_EQ(static_cast<std::int64_t>(t.radius.size()), count);
+    const double r = 0.5 * scene.tablets.diameter;
+    double d2 = 1e300;
+    for (std::size_t i = 0; i < t.radius.size(); ++i) {
+      const Vec3 xi{t.pos[3 * i], t.pos[3 * i + 1], t.pos[3 * i + 2]};
+      EXPECT_LE(std::hypot(xi.x, xi.y) + r, 0.5 * scene.drum.diameter);
+      EXPECT_LE(std::abs(xi.z) + r, 0.5 * scene.drum.length);
+      for (std::size_t j = i + 1; j < t.radius.size(); ++j) {
+        const Vec3 d = Vec3{t.pos[3 * j], t.pos[3 * j + 1], t.pos[3 * j + 2]} - xi;
+        d2 = std::min(d2, dot(d, d));
+      }
+    }
+    nearest[k] = std::sqrt(d2) / r;
+    EXPECT_GE(nearest[k], 2.02 * (1 - 1e-12)) << (k ? "fill 0.6" : "fill 0.3");
+  }
+  EXPECT_GT(nearest[0], nearest[1]);
 }
 
 }  // namespace
