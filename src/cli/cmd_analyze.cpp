@@ -81,7 +81,10 @@ Command add_analyze_command(CLI::App& app) {
       sub, [a, dt_opt, step0_opt]() {
         namespace fs = std::filesystem;
         refuse_repeated_sets(a->sets);
-        const Scene scene = load_scene(a->scene, a->sets);
+        Scene scene = load_scene(a->scene, a->sets);
+        // A run's scene.resolved.toml: the run's scene name, not "scene.resolved".
+        if (const std::string name = resolved_scene_name(a->scene); !name.empty())
+          scene.name = name;
         const bool lammps =
             a->format == "lammps" || (a->format == "auto" && looks_like_lammps_dump(a->trajectory));
         // (they were ignored: a drumsim CSV carries its times)

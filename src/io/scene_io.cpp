@@ -634,6 +634,21 @@ Scene parse_scene(std::string_view text, const std::string& origin,
   return scene;
 }
 
+std::string resolved_scene_name(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return "";
+  const std::string head = "# drumsim resolved scene '";
+  if (line.rfind(head, 0) != 0) return "";
+  const std::size_t end = line.find('\'', head.size());
+  if (end == std::string::npos) return "";
+  const std::string name = line.substr(head.size(), end - head.size());
+  // Only what a file stem can be (a run directory's name: runs/<name>).
+  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos)
+    return "";
+  return name;
+}
+
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
   namespace fs = std::filesystem;
   std::error_code ec;

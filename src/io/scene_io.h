@@ -18,6 +18,9 @@ Scene parse_scene(std::string_view text, const std::string& origin,
 
 // The resolved scene as TOML: every key with its value, defaults filled in. Round-trips.
 std::string scene_to_toml(const Scene& scene);
+// The name of the scene a scene_to_toml() file was written for (its first line), or "" when the
+// file is not one. (load_scene names a scene by its file: "scene.resolved".)
+std::string resolved_scene_name(const std::string& path);
 
 // Text helpers shared by the scene and study parsers.
 std::size_t edit_distance(const std::string& a, const std::string& b);

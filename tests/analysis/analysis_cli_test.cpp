@@ -117,6 +117,18 @@ void check_offline_equals_online(const fs::path& dir) {
   const std::string fa = read_text(out / "frame_alpha.csv");
   EXPECT_EQ(std::count(fa.begin(), fa.end(), '\n'),
             on["analysis_samples"].get<long>() * on["n_tablets"].get<long>() + 1);
+  // With the run's own scene.resolved.toml: the same figures, under the run's scene name (the
+  // summary said "scene.resolved", the file's name; 2026-12-16 walkthrough).
+  const fs::path again = dir / "offline_resolved";
+  ASSERT_EQ(run(kBinary + " analyze " + (dir / "run/trajectory.csv").string() + " --scene " +
+                    (dir / "run/scene.resolved.toml").string() + " --quiet --out " +
+                    again.string(),
+                dir / "offline_resolved.err"),
+            0)
+      << read_text(dir / "offline_resolved.err");
+  const nlohmann::json resolved = load_json(again / "summary.json");
+  EXPECT_EQ(resolved["scene"], on["scene"]);
+  EXPECT_EQ(resolved["surface_time_std_s"], on["surface_time_std_s"]);
 }
 
 void check_dump_equals_online(const fs::path& dir) {
