@@ -491,7 +491,10 @@ void validate(Scene& s, const TomlReader& r) {
     fail("tablets.diameter_std", "must be <= 0.25 x tablets.diameter");
   for (std::size_t k = 0; k < s.planes.size(); ++k) {
     const double len = norm(s.planes[k].normal);
-    if (!(len > 0)) fail("planes[" + std::to_string(k) + "].normal", "must be non-zero");
+    const std::string key = "planes[" + std::to_string(k) + "]";
+    if (!r.node_at(key + ".normal") && !(len > 0))  // (named no line: the key has none)
+      r.fail_at(r.node_at(key), key + ".normal", "missing: every plane needs its normal");
+    if (!(len > 0)) fail(key + ".normal", "must be non-zero");
     s.planes[k].normal = s.planes[k].normal / len;
   }
   if (s.spray.direction_mode == SprayDirection::kVector) {

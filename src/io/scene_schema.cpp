@@ -40,7 +40,8 @@ void visit_material(SchemaVisitor& v, MaterialDef& m) {
 void visit_plane(SchemaVisitor& v, Scene& s, std::size_t k) {
   PlaneDef& p = s.planes[k];
   v.vec3("point", p.point, "m", "A point on the plane.");
-  v.vec3("normal", p.normal, "-", "Normal pointing to the side where tablets are (normalised).");
+  v.vec3("normal", p.normal, "-",
+         "Normal pointing to the side where tablets are (normalised); required, non-zero.");
 }
 
 }  // namespace

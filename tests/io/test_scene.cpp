@@ -109,6 +109,19 @@ TEST(Scene, UnknownTableIsAnError) {
   EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
 }
 
+// A plane without a normal names its [[planes]] line (it named none: the key is absent), and a
+// zero normal its own line; the reference no longer suggests [0, 0, 0] as a default.
+TEST(Scene, APlaneNeedsANonZeroNormalAndSaysWhere) {
+  EXPECT_NE(error_of("[drum]\nenabled = true\n[[planes]]\npoint = [0.0, 0.0, 0.0]\n")
+                .find("bad.toml:3: key 'planes[0].normal': missing: every plane needs its normal"),
+            std::string::npos)
+      << error_of("[[planes]]\npoint = [0.0, 0.0, 0.0]\n");
+  EXPECT_NE(error_of("[[planes]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]\n")
+                .find("bad.toml:3: key 'planes[0].normal': must be non-zero"),
+            std::string::npos);
+  EXPECT_NE(scene_schema_markdown().find("required, non-zero"), std::string::npos);
+}
+
 TEST(Scene, OutOfRangeValuesAreErrors) {
   EXPECT_NE(error_of("[tablets]\ndiameter = -0.004\n").find("bad.toml:2: key 'tablets.diameter'"),
             std::string::npos);
