@@ -54,6 +54,11 @@ void list_runs(const Study& study, std::vector<int> selected, const std::string&
   }
   std::printf("%zu runs, %.2f G particle-steps of rotation in all\n", selected.size(),
               total * 1e-9);
+  const bool bullet = std::any_of(selected.begin(), selected.end(),
+                                  [&](int k) { return study.runs[k].backend == "bullet"; });
+  if (bullet)  // (its rows showed the DEM's steps as if they were Bullet's own)
+    std::printf("steps and work are at the DEM kernel's dt for every backend (the scheduling "
+                "estimate); Bullet steps at its own backend.bullet.dt\n");
 }
 
 // The 1, 5 and 15 minute load averages (empty when unknown).

@@ -265,6 +265,14 @@ TEST(Sweep, ListPrintsTheRunsInTheOrderTheyStart) {
                                              "rpm150-count40"}))
       << r.output;
   EXPECT_FALSE(fs::exists(d / "out"));
+  EXPECT_EQ(r.output.find("Bullet steps at its own"), std::string::npos) << r.output;
+  // With Bullet runs the listed steps are said to be the DEM's (they read as Bullet's own).
+  const fs::path b = tiny_study("list_bullet", 0.05, "\"dem\", \"bullet\"");
+  const Result both = drumsim("sweep " + (b / "tiny.toml").string() + " --list");
+  ASSERT_EQ(both.code, 0) << both.output;
+  EXPECT_NE(both.output.find("steps and work are at the DEM kernel's dt for every backend"),
+            std::string::npos)
+      << both.output;
 }
 
 // trends.md on runs in which no tablet was sprayed (T_s = 0 all along a sequence): "no data",

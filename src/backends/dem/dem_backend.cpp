@@ -1201,7 +1201,10 @@ class DemBackend final : public Backend {
                                        : "tablet " + std::to_string(s.id[f.i]) + " and a wall";
       std::snprintf(buf, sizeof buf,
                     "unstable at step %lld (t = %.6f s): %s overlap by %.3g %% of the radius "
-                    "(limit contact.max_overlap = %.3g %%). Try simulation.dt = %.3g s.",
+                    "(limit contact.max_overlap = %.3g %%). Try simulation.dt = %.3g s; if "
+                    "that fails alike, the overlap is the material's own (soft tablets at "
+                    "speed), which no dt changes: raise contact.max_overlap or the Young's "
+                    "modulus.",
                     static_cast<long long>(s.step), s.time, who.c_str(), 100 * f.value,
                     100 * model.max_overlap, dt_hint);
     } else {
