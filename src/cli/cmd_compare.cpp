@@ -192,23 +192,16 @@ Command add_compare_command(CLI::App& app) {
                              a->seeds);
               Prepared p;
               try {
-                p = prepare_with_progress(scene, true, a->quiet, &g_stop);
+                // Every backend's settings before the first settling and run (a Bullet step
+                // it refuses used to fail after the DEM runs, exit 1): exit 2, nothing run.
+                p = prepare_with_progress(scene, true, a->quiet, &g_stop, [&](const Model& m) {
+                  if (k == 0)
+                    for (const std::string& b : backends) check_backend_settings(scene, m, b);
+                });
               } catch (const Interrupted&) {
                 break;  // while settling: the report covers the runs that finished
               }
-              // Every backend's settings before the first run (a Bullet step it refuses used to
-              // fail after the DEM runs, exit 1): exit 2, nothing run.
               if (k == 0) {
-                BackendOptions bopt;
-                bopt.bullet = scene.bullet;
-                for (const std::string& b : backends) {
-                  const auto backend = make_backend(b, bopt);
-                  backend->check_settings(p.model);
-                  // (run_job refuses it too, but only when that backend's turn comes)
-                  if (scene.output.checkpoint_interval > 0 && !backend->can_checkpoint())
-                    throw InputError("output.checkpoint_interval: the " + b +
-                                     " backend cannot be checkpointed");
-                }
                 remove_earlier_compare(out);
                 // A placeholder report listing the runs to come, so that a compare that dies
                 // part-way leaves a directory the same command can take over again.

@@ -98,7 +98,10 @@ Command add_run_command(CLI::App& app) {
             check_job_options(o);
             std::signal(SIGINT, on_signal);
             std::signal(SIGTERM, on_signal);
-            if (a->resume.empty()) p = prepare_with_progress(scene, true, a->quiet, &g_stop);
+            if (a->resume.empty())
+              p = prepare_with_progress(scene, true, a->quiet, &g_stop, [&](const Model& m) {
+                check_backend_settings(scene, m, o.backend, !o.export_only);
+              });
             const nlohmann::json s = run_job(scene, p, o, a->resume.empty() ? nullptr : &payload);
             if (o.export_only) {
               if (!a->quiet)

@@ -91,8 +91,19 @@ void UndoNewDirectory::remove_made() {
   }
 }
 
+void check_backend_settings(const Scene& scene, const Model& model, const std::string& name,
+                            bool runs) {
+  BackendOptions bopt;
+  bopt.bullet = scene.bullet;
+  const auto backend = make_backend(name, bopt);
+  backend->check_settings(model);
+  if (runs && scene.output.checkpoint_interval > 0 && !backend->can_checkpoint())
+    throw InputError(where_given(scene, {"output.checkpoint_interval"}) +
+                     "key 'output.checkpoint_interval': the " + name + " backend cannot be checkpointed");
+}
+
 Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,
-                               const std::atomic<bool>* stop) {
+                               const std::atomic<bool>* stop, const BeforeSettle& before_settle) {
   const bool show = progress && !quiet && isatty(STDERR_FILENO);
   auto last = std::chrono::steady_clock::now();
   Prepared p = prepare(scene, [&](double t, double vmax) {
@@ -104,7 +115,7 @@ Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,
     std::fprintf(stderr, "\r[settle] t = %.2f s  fastest tablet %.4f m/s (rest < %.3f) ", t,
                  vmax, kRestSpeed);
     std::fflush(stderr);
-  });
+  }, before_settle);
   if (show) std::fprintf(stderr, "\n");
   if (!quiet) {
     std::fprintf(stderr, "drumsim: %d tablets, %s\n", p.model.n, p.timestep.describe().c_str());

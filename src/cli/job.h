@@ -62,13 +62,21 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
 std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prepared& prepared,
                                       std::string& backend);
 
-// Prepares with a settling progress line on stderr when it is a terminal.
 // Throws InputError for options the chosen backend does not take (before settling, so that a
 // typo costs nothing).
 void check_job_options(const JobOptions& o);
 
+// Throws InputError for what backend `name` refuses in this model (its check_settings: Bullet's
+// step, LIGGGHTS' unsupported laws) and, when it `runs` (not --export-only), a checkpoint
+// interval it cannot honour: before settling (prepare's BeforeSettle), where run_job would
+// find them only after it.
+void check_backend_settings(const Scene& scene, const Model& model, const std::string& name,
+                            bool runs = true);
+
+// Prepares with a settling progress line on stderr when it is a terminal.
 Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,
-                               const std::atomic<bool>* stop = nullptr);
+                               const std::atomic<bool>* stop = nullptr,
+                               const BeforeSettle& before_settle = {});
 
 // Creates a directory (and parents) and checks it is writable; InputError otherwise.
 void ensure_output_dir(const std::string& dir);

@@ -84,7 +84,8 @@ void check_initial_tablets(const std::string& file, const TabletSet& t, const Mo
 
 }  // namespace
 
-Prepared prepare(const Scene& scene, const SettleProgress& progress) {
+Prepared prepare(const Scene& scene, const SettleProgress& progress,
+                 const BeforeSettle& before_settle) {
   // Tablets: from the CSV, or the random fill sized by count or fill.
   TabletSet tablets;
   if (!scene.tablets.initial.empty()) {
@@ -115,6 +116,7 @@ Prepared prepare(const Scene& scene, const SettleProgress& progress) {
   if (!scene.tablets.initial.empty())
     check_initial_tablets(scene.tablets.initial, tablets, p.model);
   p.state = make_state(tablets);
+  if (before_settle) before_settle(p.model);
 
   // Settle the random fill with the drum at rest, until the fastest tablet is below kRestSpeed.
   if (scene.tablets.initial.empty()) {

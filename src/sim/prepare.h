@@ -41,6 +41,11 @@ double bed_fill_fraction(const Model& model, const State& state);
 // Progress callback while settling: (simulated settle time, fastest speed).
 using SettleProgress = std::function<void(double, double)>;
 
-Prepared prepare(const Scene& scene, const SettleProgress& progress = {});
+// Called with the compiled model before settling (which can take minutes): a caller's checks
+// of what needs only the model, such as the backend's settings.
+using BeforeSettle = std::function<void(const Model&)>;
+
+Prepared prepare(const Scene& scene, const SettleProgress& progress = {},
+                 const BeforeSettle& before_settle = {});
 
 }  // namespace drumsim

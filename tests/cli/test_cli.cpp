@@ -324,6 +324,33 @@ TEST(Cli, ARelativeInitialCsvSurvivesTheResolvedScene) {
 
 // --resume takes the backend from the checkpoint and the directory is the run's: --backend and
 // --out were silently ignored (exit 0, the run resumed with dem in the old directory).
+// What a backend refuses in the scene is found before the settling (30 s of it here), not
+// after: Bullet's checkpoints and too short a Bullet step, LIGGGHTS' missing Tsuji tangential
+// damping (also for --export-only), and for compare every backend's. Exit 2, nothing written.
+TEST(Cli, BackendRefusalsComeBeforeTheSettling) {
+  const fs::path d = scratch("refuse_before_settling");
+  const std::string scene = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml";
+  const std::string slow = " --set simulation.settle=30";
+  const std::array<std::array<std::string, 2>, 4> cases = {{
+      {"run " + scene + " --backend bullet --set output.checkpoint_interval=0.1",
+       "key 'output.checkpoint_interval': the bullet backend cannot be checkpointed"},
+      {"run " + scene + " --backend bullet --set backend.bullet.dt=1e-9",
+       "backend.bullet.dt = 1e-09 s is too short"},
+      {"run " + scene + " --backend liggghts --export-only --set "
+                        "contact.tangential_damping='\"tsuji\"'",
+       "contact.tangential_damping = \"tsuji\" has no LIGGGHTS equivalent"},
+      {"compare " + scene + " --backends dem,bullet --set backend.bullet.dt=1e-9",
+       "backend.bullet.dt = 1e-09 s is too short"},
+  }};
+  for (const auto& [command, expected] : cases) {
+    const Result r = drumsim(command + slow + " --out " + (d / "out").string());
+    EXPECT_EQ(r.code, 2) << command << ": " << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << command << ": " << r.output;
+    EXPECT_EQ(r.output.find("settled in"), std::string::npos) << command << ": " << r.output;
+    EXPECT_FALSE(fs::exists(d / "out")) << command;
+  }
+}
+
 TEST(Cli, ResumeRefusesBackendAndOut) {
   for (const char* extra : {" --backend bullet", " --backend junk", " --out /tmp/elsewhere"}) {
     const Result r = drumsim(std::string("run --resume /tmp/no_such_run") + extra);

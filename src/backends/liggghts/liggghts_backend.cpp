@@ -43,6 +43,7 @@ class LiggghtsBackend final : public Backend {
  public:
   explicit LiggghtsBackend(const BackendOptions& o) : opt_(o.liggghts) {}
   std::string_view name() const override { return "liggghts"; }
+  void check_settings(const Model& model) const override { check_supported(model); }
 
   void init(const Model& model, const State& state) override {
     if (opt_.work_dir.empty()) throw InputError("--backend liggghts needs a work directory");
