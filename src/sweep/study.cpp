@@ -15,6 +15,7 @@
 #include "core/timestep.h"
 #include "io/checkpoint.h"
 #include "io/scene_io.h"
+#include "sim/fill.h"
 #include "sim/prepare.h"
 
 namespace drumsim {
@@ -485,6 +486,11 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
           scene = load_scene(st.base_scene, overrides);
           make_count_explicit(scene);
           resolve_time_step(scene, {}, 0.0);
+          // The fill's own refusal ("do not fit") now, for every seed, not as failed runs
+          // after --list had shown them (a few ms per point).
+          if (scene.tablets.initial.empty() && scene.tablets.count <= kMaxTablets)
+            for (std::uint64_t seed : st.seeds)
+              make_random_fill(scene, static_cast<int>(scene.tablets.count), seed);
         } catch (const InputError& e) {
           throw InputError(s.where + ": " + desc + ": " + bare_message(e.what()));
         }

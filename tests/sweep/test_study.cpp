@@ -205,6 +205,21 @@ values = [30.0, 50.0, 30.0]
       << error_of(twice);
 }
 
+// A point whose tablets the random fill cannot place is a study error, with the series and
+// its values (it passed --list and failed as runs, exit 1; 2026-12-16 walkthrough).
+TEST(Study, APointTheFillCannotPlaceIsAnError) {
+  const std::string p = write_study("nofit", R"(
+[[series]]
+name = "big"
+[[series.vary]]
+key = "tablets.diameter_std"
+values = [0.0, 0.0009]
+)");
+  const std::string e = error_of(p);
+  EXPECT_NE(e.find("series 'big' (tablets.diameter_std = 9e-04)"), std::string::npos) << e;
+  EXPECT_NE(e.find("do not fit into the drum"), std::string::npos) << e;
+}
+
 TEST(Study, AVariedKeyCannotBeSetForTheWholeStudy) {
   const std::string p = write_study("varied", kTwoByTwo);
   const std::string e = error_of(p, {"drum.rpm=60"});
