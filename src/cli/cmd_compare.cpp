@@ -192,11 +192,11 @@ Command add_compare_command(CLI::App& app) {
                              a->seeds);
               Prepared p;
               try {
-                // Every backend's settings before the first settling and run (a Bullet step
-                // it refuses used to fail after the DEM runs, exit 1): exit 2, nothing run.
+                // Every backend's settings before each seed's settling and runs (a Bullet step
+                // it refuses used to fail after the DEM runs, exit 1): exit 2. (They can differ
+                // by seed: a size spread draws other radii, and r_min sets Bullet's limit.)
                 p = prepare_with_progress(scene, true, a->quiet, &g_stop, [&](const Model& m) {
-                  if (k == 0)
-                    for (const std::string& b : backends) check_backend_settings(scene, m, b);
+                  for (const std::string& b : backends) check_backend_settings(scene, m, b);
                 });
               } catch (const Interrupted&) {
                 break;  // while settling: the report covers the runs that finished

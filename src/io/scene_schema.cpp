@@ -70,7 +70,8 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
   v.number("rpm", s.drum.rpm, Range::between(-1e4, 1e4), "rev/min", "Rotation speed about +z.");
   v.choice("end_walls", as_int(s.drum.end_walls), {"rotating", "stationary", "none"},
            "Flat end walls at z = +-L/2: turning with the drum, fixed, or absent (an open "
-           "drum: a tablet whose centre passes an end stops the run, exit 1).");
+           "drum: a tablet whose centre passes an end stops the run, exit 1; the random fill "
+           "reaches the ends, so \"none\" needs tablets.initial).");
   v.end_table();
 
   v.begin_table("material", "Materials.");

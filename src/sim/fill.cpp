@@ -38,7 +38,8 @@ constexpr auto higher = [](const Site& p, const Site& q) { return p.key < q.key;
 
 // Lattice sites of spacing a inside the container, with one random offset for the whole
 // lattice: the `count` lowest (along gravity; ties in random order) into `sites`, as a heap.
-// Returns how many sites there are in all.
+// Returns how many sites there are in all; -1, leaving `sites` as they are, when there would be
+// too many to scan and `sites` holds an earlier (wider) lattice's.
 std::int64_t scan_sites(const Scene& scene, int count, double a, double margin, Rng& rng,
                         std::vector<Site>& sites) {
   double lo[3], hi[3];
@@ -57,6 +58,7 @@ std::int64_t scan_sites(const Scene& scene, int count, double a, double margin, 
   double box_sites = 1;
   for (int d = 0; d < 3; ++d) box_sites *= (hi[d] - lo[d]) / a + 2;
   if (!(box_sites <= kMaxFillSites)) {
+    if (!sites.empty()) return -1;  // a tighter lattice than one scanned before
     char buf[300];
     std::snprintf(buf, sizeof buf,
                   "drum: the random fill would scan %.2g lattice sites of %.3g m (a box "
@@ -106,6 +108,12 @@ std::int64_t scan_sites(const Scene& scene, int count, double a, double margin, 
 }  // namespace
 
 TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
+  // (every such run failed while settling: the lattice reaches to 1.2 r_max of the ends)
+  if (scene.drum.enabled && scene.drum.end_walls == EndWalls::kNone)
+    throw InputError(where_given(scene, {"drum.end_walls"}) +
+                     "drum.end_walls = \"none\": the random fill reaches the drum's open ends, "
+                     "and its tablets would fall out while the bed settles; give end walls, or "
+                     "place the tablets with tablets.initial");
   Rng rng(seed);
   const double r_mean = 0.5 * scene.tablets.diameter;
   const double r_sd = 0.5 * scene.tablets.diameter_std;
@@ -128,7 +136,9 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
   double jitter = 0;
   std::int64_t found = 0;
   for (const Lattice& lattice : kLattices) {
-    found = scan_sites(scene, count, lattice.spacing * r_max, margin, rng, sites);
+    const std::int64_t n = scan_sites(scene, count, lattice.spacing * r_max, margin, rng, sites);
+    if (n < 0) break;  // too many sites to scan: "do not fit" with the last lattice's count
+    found = n;
     jitter = lattice.jitter * r_max;
     if (found >= count) break;
   }

@@ -101,7 +101,7 @@ Prepared prepare(const Scene& scene, const SettleProgress& progress,
     if (count > kMaxTablets)
       throw InputError(where + "tablets: " + std::to_string(count) +
                        " tablets requested; the limit is " + std::to_string(kMaxTablets) +
-                       " (it would need about " + std::to_string(count * 600 / (1 << 20)) +
+                       " (it would need about " + std::to_string(count * 800 / (1 << 20)) +
                        " MiB); lower the count/fill");
     tablets = make_random_fill(scene, static_cast<int>(count), scene.simulation.seed);
   }
@@ -133,7 +133,11 @@ Prepared prepare(const Scene& scene, const SettleProgress& progress,
     SettleReport& r = p.settle;
     r.performed = true;
     for (;;) {
-      dem->step(still, p.state, chunk);
+      try {
+        dem->step(still, p.state, chunk);
+      } catch (const RunError& e) {  // (its time read like the rotation's)
+        throw RunError(std::string("while settling the bed: ") + e.what());
+      }
       r.time += chunk * still.dt;
       r.max_speed = 0;
       for (int i = 0; i < p.state.n; ++i)

@@ -322,8 +322,6 @@ TEST(Cli, ARelativeInitialCsvSurvivesTheResolvedScene) {
   EXPECT_EQ(again.code, 0) << again.output;
 }
 
-// --resume takes the backend from the checkpoint and the directory is the run's: --backend and
-// --out were silently ignored (exit 0, the run resumed with dem in the old directory).
 // What a backend refuses in the scene is found before the settling (30 s of it here), not
 // after: Bullet's checkpoints and too short a Bullet step, LIGGGHTS' missing Tsuji tangential
 // damping (also for --export-only), and for compare every backend's. Exit 2, nothing written.
@@ -351,6 +349,8 @@ TEST(Cli, BackendRefusalsComeBeforeTheSettling) {
   }
 }
 
+// --resume takes the backend from the checkpoint and the directory is the run's: --backend and
+// --out were silently ignored (exit 0, the run resumed with dem in the old directory).
 TEST(Cli, ResumeRefusesBackendAndOut) {
   for (const char* extra : {" --backend bullet", " --backend junk", " --out /tmp/elsewhere"}) {
     const Result r = drumsim(std::string("run --resume /tmp/no_such_run") + extra);

@@ -61,8 +61,10 @@ TEST(ContactHistory, ASettledBedHandedOverContinuesAsIfUninterrupted) {
 // the Coulomb limit to its own (the velocities were zeroed after settling, so the dashpots no
 // longer add to F_n); given what it then reports, a second backend reports the same, to 1e-12
 // of the largest spring (they are projected once more onto their tangent planes). A history
-// for another scene is refused.
-TEST(ContactHistory, RoundTripsAndRefusesAnotherScene) {
+// that does not fit the scene's counts (walls, or a pair outside its tablets or not in
+// increasing order) is refused; one of another scene with the same counts is not detected (its
+// pairs that this bed does not list are dropped).
+TEST(ContactHistory, RoundTripsAndRefusesAHistoryThatDoesNotFit) {
   const Scene scene = load_scene(std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
                                  {"tablets.count=300", "simulation.settle=0.3"});
   const Prepared p = prepare(scene);

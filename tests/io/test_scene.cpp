@@ -115,7 +115,7 @@ TEST(Scene, APlaneNeedsANonZeroNormalAndSaysWhere) {
   EXPECT_NE(error_of("[drum]\nenabled = true\n[[planes]]\npoint = [0.0, 0.0, 0.0]\n")
                 .find("bad.toml:3: key 'planes[0].normal': missing: every plane needs its normal"),
             std::string::npos)
-      << error_of("[[planes]]\npoint = [0.0, 0.0, 0.0]\n");
+      << error_of("[drum]\nenabled = true\n[[planes]]\npoint = [0.0, 0.0, 0.0]\n");
   EXPECT_NE(error_of("[[planes]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]\n")
                 .find("bad.toml:3: key 'planes[0].normal': must be non-zero"),
             std::string::npos);

@@ -143,6 +143,36 @@ TEST(LiggghtsRun, WallImpactReboundsWithTheScenesRestitution) {
   }
 }
 
+// A drum without end walls: a tablet that passes an end has fallen out, and the replay stops
+// the run saying so (it went on, exit 0, the tablet beyond the drum), as the DEM's and Bullet's
+// guards do (Walls.ATabletLeavingAnOpenDrumStopsTheRun).
+TEST(LiggghtsRun, ATabletLeavingAnOpenDrumStopsTheRun) {
+  DRUMSIM_REQUIRE_LIGGGHTS();
+  const Scene scene = test::default_scene(
+      {"drum.rpm=0", "world.gravity=[0.0, 0.0, 0.0]", "drum.end_walls=\"none\""});
+  const std::vector<double> radius = {0.002};
+  const Model model = compile_model(scene, radius, 8.7e-5);
+  TabletSet t;
+  t.id = {0};
+  t.radius = radius;
+  t.pos = {0, -0.01, 0.026};
+  t.vel = {0, 0, 0.5};  // past z = 0.03 m after 8 ms, ~92 steps
+  t.omega = {0, 0, 0};
+  State s = make_state(t);
+  TempDir dir("open-end");
+  auto lig = make_backend("liggghts", liggghts_options(dir.str(), 400, 200));
+  lig->init(model, s);
+  std::string error;
+  try {
+    lig->step(model, s, 200);
+    lig->step(model, s, 200);
+  } catch (const RunError& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("liggghts: tablet 0 fell out of the drum's open end"), std::string::npos)
+      << error;
+}
+
 TEST(LiggghtsRun, TwoProcessesGiveTheSameFramesAsOne) {
   DRUMSIM_REQUIRE_LIGGGHTS();
   if (liggghts::find_mpirun().empty()) GTEST_SKIP() << "no mpirun (apt-get install openmpi-bin)";

@@ -293,8 +293,12 @@ class DemBackend final : public Backend {
       throw InputError("contact history: " + std::to_string(h.wall_springs.size() / 3) +
                        " wall springs for " + std::to_string(h.walls) + " walls, the scene has " +
                        std::to_string(n) + " tablets and " + std::to_string(n_walls_) + " walls");
-    std::vector<ContactHistory::Pair> pairs = h.pairs;
-    std::sort(pairs.begin(), pairs.end(), pair_before);
+    std::vector<ContactHistory::Pair> sorted;  // (contact_history() gives them sorted)
+    if (!std::is_sorted(h.pairs.begin(), h.pairs.end(), pair_before)) {
+      sorted = h.pairs;
+      std::sort(sorted.begin(), sorted.end(), pair_before);
+    }
+    const std::vector<ContactHistory::Pair>& pairs = sorted.empty() ? h.pairs : sorted;
     for (const auto& p : pairs)
       if (p.i < 0 || p.i >= p.j || p.j >= n)
         throw InputError("contact history: pair (" + std::to_string(p.i) + ", " +
