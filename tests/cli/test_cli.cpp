@@ -324,7 +324,8 @@ TEST(Cli, ARelativeInitialCsvSurvivesTheResolvedScene) {
 
 // What a backend refuses in the scene is found before the settling (30 s of it here), not
 // after: Bullet's checkpoints and too short a Bullet step, LIGGGHTS' missing Tsuji tangential
-// damping (also for --export-only), and for compare every backend's. Exit 2, nothing written.
+// damping (also for --export-only), and for compare every backend's; and an --out that cannot
+// be made. Exit 2, nothing written.
 TEST(Cli, BackendRefusalsComeBeforeTheSettling) {
   const fs::path d = scratch("refuse_before_settling");
   const std::string scene = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml";
@@ -347,6 +348,13 @@ TEST(Cli, BackendRefusalsComeBeforeTheSettling) {
     EXPECT_EQ(r.output.find("settled in"), std::string::npos) << command << ": " << r.output;
     EXPECT_FALSE(fs::exists(d / "out")) << command;
   }
+  // So is an --out that cannot be made.
+  const Result r = drumsim("run " + scene + slow + " --out /proc/drumsim_cannot");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("/proc/drumsim_cannot: cannot create output directory"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("settled in"), std::string::npos) << r.output;
 }
 
 // --resume takes the backend from the checkpoint and the directory is the run's: --backend and
