@@ -17,6 +17,10 @@
 # 1-process LIGGGHTS run and every 1-thread DEM run pinned to each of those CPUs in turn and
 # sets them against each other per CPU (label 1@C): on a VM whose vCPUs run at different
 # speeds, the ratio otherwise depends on where each engine happened to run.
+# PAIRS=N (with PIN) then runs N interleaved pairs per deck and CPU: LIGGGHTS at 1 process and
+# at once the DEM at 1 thread, both pinned to that CPU, with each pair's ratio and the median:
+# this VM's vCPUs change speed for minutes at a time, which moves two engines measured minutes
+# apart differently, but a pair run back to back alike.
 # The machine may be shared: the load average is printed with the figures.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -145,4 +149,37 @@ if [ "${DEM_BENCH:-1}" = 1 ] && [ -x "$dem_bench" ]; then
            printf "DEM %d independent 1-thread runs at once: %.3f M (%.2fx 1 thread); %d threads reach %.0f %% of it\n",
                   ind_n, ind, ind / one, ind_n, 100 * dem[ind_n] / ind
        }' "$work/liggghts.txt" "$work/dem.txt" | sort
+fi
+
+# Interleaved pairs (PAIRS=N with PIN): the 1-process / 1-thread ratio, measured back to back.
+pairs=${PAIRS:-0}
+if [ "$pairs" -gt 0 ] && [ -n "$pin_list" ] && [ -x "$dem_bench" ]; then
+  echo "# Interleaved pairs: LIGGGHTS at 1 process, then at once the DEM at 1 thread, both pinned" \
+       "to the CPU; $pairs pairs per deck and CPU"
+  printf "%-10s %4s %5s %10s %10s %8s\n" walls cpu pair "LIG M/s" "DEM M/s" ratio
+  : > "$work/pairs.txt"
+  for w in $wall_list; do
+    deck=$work/$w/liggghts
+    for c in $pin_list; do
+      for ((k = 1; k <= pairs; k++)); do
+        (cd "$deck" && taskset -c "$c" "$liggghts" -in in.drumsim -log log.pair -echo none \
+          -screen screen.pair)
+        lig=$(awk '/^Loop time of/ { printf "%.4f", $12 * $9 / $4 * 1e-6 }' "$deck/log.pair")
+        dem=$("$dem_bench" "$scene" --seconds "$duration" --threads "1@$c" |
+              awk '/^dem threads=/ { for (i = 1; i < NF; ++i) if ($(i + 1) == "M") print $i }')
+        ratio=$(awk -v a="$dem" -v b="$lig" 'BEGIN { printf "%.2f", a / b }')
+        printf "%-10s %4s %5d %10.3f %10.3f %7.2fx\n" "$w" "$c" "$k" "$lig" "$dem" "$ratio"
+        echo "$w $c $ratio" >> "$work/pairs.txt"
+      done
+    done
+  done
+  echo "# Median ratio per deck and CPU (DEM 1 thread / LIGGGHTS 1 process):"
+  for w in $wall_list; do
+    for c in $pin_list; do
+      awk -v w="$w" -v c="$c" '$1 == w && $2 == c { print $3 }' "$work/pairs.txt" | sort -g |
+        awk -v w="$w" -v c="$c" '{ v[NR] = $1 } END {
+          m = NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2
+          printf "%-10s cpu %s: median %.2fx of %d pairs (%.2f-%.2fx)\n", w, c, m, NR, v[1], v[NR] }'
+    done
+  done
 fi
