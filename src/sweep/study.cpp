@@ -10,6 +10,8 @@
 #include <set>
 #include <toml++/toml.h>
 
+#include "backends/backend.h"
+#include "cli/job.h"
 #include "core/error.h"
 #include "core/model.h"
 #include "core/timestep.h"
@@ -486,11 +488,19 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
           scene = load_scene(st.base_scene, overrides);
           make_count_explicit(scene);
           resolve_time_step(scene, {}, 0.0);
-          // The fill's own refusal ("do not fit") now, for every seed, not as failed runs
-          // after --list had shown them (a few ms per point).
+          // The fill's own refusal ("do not fit") and what the series' backends refuse in its
+          // model (Bullet's step, LIGGGHTS' laws, checkpoints), for every seed: now, not as
+          // failed runs after --list had shown them (a few ms per point). Backends missing
+          // here are skipped by the sweep, so not checked.
           if (scene.tablets.initial.empty() && scene.tablets.count <= kMaxTablets)
-            for (std::uint64_t seed : st.seeds)
-              make_random_fill(scene, static_cast<int>(scene.tablets.count), seed);
+            for (std::uint64_t seed : st.seeds) {
+              const TabletSet t =
+                  make_random_fill(scene, static_cast<int>(scene.tablets.count), seed);
+              const Model m =
+                  compile_model(scene, t.radius, resolve_time_step(scene, t.radius, 0.0).dt);
+              for (const std::string& b : s.backends.empty() ? st.backends : s.backends)
+                if (backend_unavailable(b).empty()) check_backend_settings(scene, m, b);
+            }
         } catch (const InputError& e) {
           throw InputError(s.where + ": " + desc + ": " + bare_message(e.what()));
         }

@@ -220,6 +220,23 @@ values = [0.0, 0.0009]
   EXPECT_NE(e.find("do not fit into the drum"), std::string::npos) << e;
 }
 
+// So is a point a backend of its series refuses (here Bullet's step, too short for the run's):
+// its runs failed after the shared packing had settled.
+TEST(Study, APointABackendRefusesIsAnError) {
+  const std::string p = write_study("bulletdt", R"(backends = ["dem", "bullet"]
+[[series]]
+name = "speed"
+set = { "backend.bullet.dt" = 1e-9 }
+[[series.vary]]
+key = "drum.rpm"
+values = [50.0, 100.0]
+)");
+  const std::string e = error_of(p);
+  EXPECT_NE(e.find("series 'speed' (drum.rpm = 50.0): backend.bullet.dt = 1e-09 s is too short"),
+            std::string::npos)
+      << e;
+}
+
 TEST(Study, AVariedKeyCannotBeSetForTheWholeStudy) {
   const std::string p = write_study("varied", kTwoByTwo);
   const std::string e = error_of(p, {"drum.rpm=60"});
