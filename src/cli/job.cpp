@@ -99,7 +99,8 @@ void check_backend_settings(const Scene& scene, const Model& model, const std::s
   backend->check_settings(model);
   if (runs && scene.output.checkpoint_interval > 0 && !backend->can_checkpoint())
     throw InputError(where_given(scene, {"output.checkpoint_interval"}) +
-                     "key 'output.checkpoint_interval': the " + name + " backend cannot be checkpointed");
+                     "key 'output.checkpoint_interval': the " + name +
+                     " backend cannot be checkpointed");
 }
 
 Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,

@@ -133,24 +133,27 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
   // 2.05); the jitter shrinks with the spacing.
   const double margin = 1.2 * r_max;  // > r_max + sqrt(3) jitter: clear of the walls
   std::vector<Site> sites;
-  double jitter = 0;
+  double jitter = 0, spacing = 0;
   std::int64_t found = 0;
   for (const Lattice& lattice : kLattices) {
     const std::int64_t n = scan_sites(scene, count, lattice.spacing * r_max, margin, rng, sites);
     if (n < 0) break;  // too many sites to scan: "do not fit" with the last lattice's count
     found = n;
     jitter = lattice.jitter * r_max;
+    spacing = lattice.spacing;
     if (found >= count) break;
   }
+  char tightest[64];
+  std::snprintf(tightest, sizeof tightest, "%.3g", spacing);
   if (found < count)
     throw InputError(
         where_given(scene, {"tablets.count", "tablets.fill"}) + "tablets: " +
         std::to_string(count) + " tablets do not fit " +
         (scene.drum.enabled
              ? "into the drum (" + std::to_string(found) +
-                   " places inside the drum and its planes on the random fill's densest "
-                   "lattice, 2.03 r_max apart); lower tablets.count or tablets.fill, or give "
-                   "tablets.initial"
+                   " places inside the drum and its planes on the random fill's tightest "
+                   "lattice, " + tightest + " r_max apart); lower tablets.count or "
+                   "tablets.fill, or give tablets.initial"
              : "on the tablets' side of the planes (" + std::to_string(found) +
                    " places in the fill cube above the origin that the count sizes); move the "
                    "planes or give tablets.initial"));
