@@ -98,15 +98,14 @@ Command add_run_command(CLI::App& app) {
             check_job_options(o);
             std::signal(SIGINT, on_signal);
             std::signal(SIGTERM, on_signal);
-            // An --out that cannot be made or written is refused before the settling too
-            // (what this makes is removed again; run_job makes it for the run).
             if (a->resume.empty()) {
-              const UndoNewDirectory probe(o.out_dir);
-            }
-            if (a->resume.empty())
+              // An --out that cannot be made or written is refused before the settling too
+              // (what this makes is removed again; run_job makes it for the run).
+              { const UndoNewDirectory probe(o.out_dir); }
               p = prepare_with_progress(scene, true, a->quiet, &g_stop, [&](const Model& m) {
                 check_backend_settings(scene, m, o.backend, !o.export_only);
               });
+            }
             const nlohmann::json s = run_job(scene, p, o, a->resume.empty() ? nullptr : &payload);
             if (o.export_only) {
               if (!a->quiet)
