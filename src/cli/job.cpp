@@ -304,6 +304,7 @@ void remove_earlier_outputs(const std::string& dir, bool keep_deck) {
   std::error_code ec;
   if (!fs::exists(dir + "/scene.resolved.toml", ec)) return;
   for (const char* f : {"summary.json", "checkpoint.bin", "trajectory.csv", "tablets.csv",
+                        "initial_contacts.csv",
                         "cov.csv", "repose.csv", "alpha_trace.csv", "frame_alpha.csv",
                         "timing.json", "final.png", "frames.mp4"}) {
     fs::remove(dir + "/" + f, ec);  // (not f.tmp: this run's own are open by now)
@@ -348,6 +349,9 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
     if (!undo.created()) remove_earlier_outputs(dir, o.backend == "liggghts");
     write_file_atomic(dir + "/scene.resolved.toml", scene_to_toml(scene));
     write_initial_csv(dir + "/initial.csv", prepared.state, prepared.model);
+    if (!prepared.contacts.empty())  // (tablets.initial_contacts restarts with them)
+      write_contacts_csv(dir + "/initial_contacts.csv", prepared.contacts,
+                         std::vector<int>(prepared.state.id.begin(), prepared.state.id.end()));
     packing = file_fingerprint(dir + "/initial.csv");
   };
 

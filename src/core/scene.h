@@ -3,10 +3,12 @@
 // which is the single place that maps TOML keys onto these fields.
 #pragma once
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <initializer_list>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/vec3.h"
@@ -49,6 +51,7 @@ struct TabletsDef {
   double fill = 0.30;               // bulk bed volume / drum volume, used when count = 0
   double packing_fraction = 0.60;   // solid fraction of the bulk bed, turns fill into count
   std::string initial;              // CSV of initial tablets (replaces the random fill)
+  std::string initial_contacts;     // CSV of their contacts' springs (needs initial)
 };
 
 struct PlaneDef {
@@ -137,6 +140,13 @@ struct Scene {
   RenderDef render;
   BulletDef bullet;
 };
+
+// The files a scene takes its tablets from, with their keys: tablets.initial and
+// tablets.initial_contacts (empty when not given).
+inline std::array<std::pair<const char*, std::string*>, 2> initial_files(Scene& s) {
+  return {{{"tablets.initial", &s.tablets.initial},
+           {"tablets.initial_contacts", &s.tablets.initial_contacts}}};
+}
 
 // The prefix of an error about `keys`: "command line (--set KEY): " for the first of them given
 // by --set, else "FILE: " for a scene read from a file, else "" (a scene built in code).

@@ -483,6 +483,9 @@ void validate(Scene& s, const TomlReader& r) {
   };
   if (r.present("tablets.count") && r.present("tablets.fill"))
     fail("tablets.count", "tablets.count and tablets.fill are exclusive; give one");
+  if (!s.tablets.initial_contacts.empty() && s.tablets.initial.empty())
+    fail("tablets.initial_contacts",
+         "needs tablets.initial (the springs are of that file's tablets)");
   if (!s.tablets.initial.empty() && (r.present("tablets.count") || r.present("tablets.fill")))
     fail("tablets.initial", "tablets.initial replaces count/fill; remove those keys");
   if (!s.drum.enabled && s.tablets.count == 0 && s.tablets.initial.empty())
@@ -666,13 +669,13 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   // A relative CSV path is relative to the scene file, or given with --set, to the working
   // directory; made absolute, so that scene.resolved.toml (read from the run directory by
   // --resume) names the same file.
-  if (!scene.tablets.initial.empty() && fs::path(scene.tablets.initial).is_relative()) {
+  for (auto [key, file] : initial_files(scene)) {
+    if (file->empty() || !fs::path(*file).is_relative()) continue;
     const auto& set = scene.set_keys;
-    const bool from_command_line =
-        std::find(set.begin(), set.end(), "tablets.initial") != set.end();
+    const bool from_command_line = std::find(set.begin(), set.end(), key) != set.end();
     const fs::path base =
         from_command_line ? fs::current_path(ec) : fs::absolute(fs::path(path).parent_path(), ec);
-    scene.tablets.initial = (base / scene.tablets.initial).lexically_normal().string();
+    *file = (base / *file).lexically_normal().string();
   }
   return scene;
 }

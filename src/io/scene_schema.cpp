@@ -104,6 +104,10 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
          "CSV with header id,x,y,z,vx,vy,vz,wx,wy,wz,r replacing the random fill and settling "
          "(relative paths are relative to the scene file; given with --set, to the working "
          "directory).");
+  v.text("initial_contacts", s.tablets.initial_contacts,
+         "CSV with header kind,id,other,sx,sy,sz: the tangential springs of those tablets' "
+         "contacts, as a run writes them beside initial.csv (initial_contacts.csv); needs "
+         "initial; paths as for initial. Without it every spring starts at zero.");
   v.end_table();
 
   v.table_array(

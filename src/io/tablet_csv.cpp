@@ -1,9 +1,11 @@
 #include "io/tablet_csv.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <set>
 #include <string_view>
 #include <vector>
@@ -127,6 +129,78 @@ void write_initial_csv(const std::string& path, const State& s, const Model& m) 
              x[1], x[2], v[0], v[1], v[2], w[0], w[1], w[2], m.radius[i]);
   }
   f.commit();
+}
+
+void write_contacts_csv(const std::string& path, const ContactHistory& h,
+                        const std::vector<int>& id) {
+  AtomicFile f(path);
+  f.write(std::string(kContactsHeader) + "\n");
+  for (const ContactHistory::Pair& p : h.pairs)
+    f.printf("0,%d,%d,%.17g,%.17g,%.17g\n", id[p.i], id[p.j], p.spring[0], p.spring[1],
+             p.spring[2]);
+  const std::size_t n = id.size(), walls = static_cast<std::size_t>(h.walls);
+  for (std::size_t i = 0; i < n && h.wall_springs.size() == 3 * walls * n; ++i)
+    for (std::size_t w = 0; w < walls; ++w) {
+      const double* s = &h.wall_springs[3 * (walls * i + w)];
+      if (s[0] != 0 || s[1] != 0 || s[2] != 0)
+        f.printf("1,%d,%zu,%.17g,%.17g,%.17g\n", id[i], w, s[0], s[1], s[2]);
+    }
+  f.commit();
+}
+
+ContactHistory read_contacts_csv(const std::string& path, const std::vector<int>& id, int walls) {
+  std::ifstream in = open_input(path, "contacts CSV");
+  CsvLineParser p(path, kContactsHeader);
+  std::string line;
+  long line_no = 1;
+  if (!std::getline(in, line)) throw InputError(path + ": empty file (expected a CSV header)");
+  p.check_header(line, line_no);
+  std::map<int, int> index;  // id -> tablet index
+  for (std::size_t i = 0; i < id.size(); ++i) index[id[i]] = static_cast<int>(i);
+  ContactHistory h;
+  h.walls = walls;
+  h.wall_springs.assign(3 * static_cast<std::size_t>(walls) * id.size(), 0.0);
+  std::set<std::pair<int, int>> pairs, wall_rows;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!p.parse(line, line_no)) continue;
+    const std::string at = path + ":" + std::to_string(line_no) + ": ";
+    const int kind = p.integer(0, line_no), who = p.integer(1, line_no),
+              other = p.integer(2, line_no);
+    const auto it = index.find(who);
+    if (it == index.end())
+      throw InputError(at + "column 'id': " + std::to_string(who) + " is no tablet of the packing");
+    const double spring[3] = {p[3], p[4], p[5]};
+    if (kind == 0) {
+      const auto jt = index.find(other);
+      if (jt == index.end() || jt->second == it->second)
+        throw InputError(at + "column 'other': " + std::to_string(other) +
+                         (jt == index.end() ? " is no tablet of the packing"
+                                            : " is the tablet itself"));
+      const int i = std::min(it->second, jt->second), j = std::max(it->second, jt->second);
+      if (!pairs.insert({i, j}).second)
+        throw InputError(at + "the contact of tablets " + std::to_string(who) + " and " +
+                         std::to_string(other) + " is given twice");
+      const double sign = it->second == i ? 1.0 : -1.0;  // on i's side
+      h.pairs.push_back({i, j, {sign * spring[0], sign * spring[1], sign * spring[2]}});
+    } else if (kind == 1) {
+      if (other < 0 || other >= walls)
+        throw InputError(at + "column 'other': wall " + std::to_string(other) +
+                         " (the scene has walls 0.." + std::to_string(walls - 1) + ")");
+      if (!wall_rows.insert({it->second, other}).second)
+        throw InputError(at + "the contact of tablet " + std::to_string(who) + " and wall " +
+                         std::to_string(other) + " is given twice");
+      for (int c = 0; c < 3; ++c)
+        h.wall_springs[3 * (static_cast<std::size_t>(walls) * it->second + other) + c] = spring[c];
+    } else {
+      throw InputError(at + "column 'kind': " + std::to_string(kind) +
+                       " (0 = a pair of tablets, 1 = a tablet and a wall)");
+    }
+  }
+  std::sort(h.pairs.begin(), h.pairs.end(), [](const auto& a, const auto& b) {
+    return a.i != b.i ? a.i < b.i : a.j < b.j;
+  });
+  return h;
 }
 
 void write_trajectory_frame(AtomicFile& f, const FrameView& fr, int precision) {

@@ -4,7 +4,9 @@
 #include <functional>
 #include <istream>
 #include <string>
+#include <vector>
 
+#include "core/contact_history.h"
 #include "core/frame.h"
 #include "core/model.h"
 #include "io/atomic_file.h"
@@ -19,6 +21,18 @@ inline constexpr const char* kTrajectoryHeader = "t,id,x,y,z,vx,vy,vz,wx,wy,wz,r
 TabletSet read_initial_csv(const std::string& path);
 TabletSet read_initial_csv(std::istream& in, const std::string& name);
 void write_initial_csv(const std::string& path, const State& s, const Model& m);
+
+// The contacts' tangential springs by tablet id (tablets.initial_contacts): one row per non-zero
+// spring, kind 0 a pair (other = the partner's id; the spring is on id's side, the partner's is
+// its negative), kind 1 a wall (other = the wall: 0 the cylinder, 1 the low end wall, 2 the high
+// one, 3 + k plane k). `id` gives each tablet index's id.
+inline constexpr const char* kContactsHeader = "kind,id,other,sx,sy,sz";
+void write_contacts_csv(const std::string& path, const ContactHistory& h,
+                        const std::vector<int>& id);
+// Reads it for the tablets with these ids and `walls` walls per tablet. Throws InputError naming
+// file:line for a bad header or number, an unknown kind, id or wall, a pair of a tablet with
+// itself, or a contact given twice.
+ContactHistory read_contacts_csv(const std::string& path, const std::vector<int>& id, int walls);
 
 // Appends one frame to an open trajectory file (header written by the caller).
 void write_trajectory_frame(AtomicFile& f, const FrameView& frame, int precision);

@@ -116,6 +116,9 @@ Prepared prepare(const Scene& scene, const SettleProgress& progress,
   if (!scene.tablets.initial.empty())
     check_initial_tablets(scene.tablets.initial, tablets, p.model);
   p.state = make_state(tablets);
+  if (!scene.tablets.initial_contacts.empty())  // the packing's springs, as a run wrote them
+    p.contacts = read_contacts_csv(scene.tablets.initial_contacts, tablets.id,
+                                   p.model.wall_count());
   if (before_settle) before_settle(p.model);
 
   // Settle the random fill with the drum at rest, until the fastest tablet is below kRestSpeed.

@@ -29,7 +29,7 @@ inline constexpr std::int64_t kMaxTablets = 5'000'000;
 struct Prepared {
   Model model;             // for rotation (omega from the scene)
   State state;             // settled, time = 0
-  ContactHistory contacts;  // the settled bed's tangential springs (empty: tablets.initial)
+  ContactHistory contacts;  // the settled bed's springs (tablets.initial: initial_contacts')
   TimeStepInfo timestep;
   SettleReport settle;
 };

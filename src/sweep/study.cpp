@@ -178,10 +178,10 @@ void make_count_explicit(Scene& s) {
   // An initial CSV is read when the run starts: a missing one is a study error now, not a
   // failed run later.
   std::error_code ec;
-  if (!s.tablets.initial.empty() && (!std::filesystem::is_regular_file(s.tablets.initial, ec) ||
-                                     !std::ifstream(s.tablets.initial)))
-    throw InputError("tablets.initial = \"" + s.tablets.initial +
-                     "\": cannot open (missing, unreadable or not a file)");
+  for (const auto& [key, file] : initial_files(s))
+    if (!file->empty() && (!std::filesystem::is_regular_file(*file, ec) || !std::ifstream(*file)))
+      throw InputError(std::string(key) + " = \"" + *file +
+                       "\": cannot open (missing, unreadable or not a file)");
   if (!s.tablets.initial.empty() || s.tablets.count > 0) return;
   const std::int64_t n = tablets_for_fill(s);
   if (n < 1) throw InputError("the fill gives no tablets; raise tablets.fill");

@@ -357,6 +357,38 @@ TEST(Cli, BackendRefusalsComeBeforeTheSettling) {
   EXPECT_EQ(r.output.find("settled in"), std::string::npos) << r.output;
 }
 
+// A run writes its settled springs beside initial.csv; a run restarted from both files
+// (tablets.initial, tablets.initial_contacts) repeats the first's trajectory digit for digit
+// (initial.csv holds positions and velocities exactly; orientations, which no force depends
+// on, start at identity), and writes the same springs; from initial.csv alone it does not.
+TEST(Cli, ARestartWithTheSettledSpringsRepeatsTheRun) {
+  const fs::path d = scratch("restart_contacts");
+  const std::string run = "run " + std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml" +
+                          " -q --set simulation.settle=0.1 --set simulation.duration=0.1" +
+                          " --set output.trajectory_interval=0.01";
+  ASSERT_EQ(drumsim(run + " --out " + (d / "a").string()).code, 0);
+  ASSERT_TRUE(fs::exists(d / "a" / "initial_contacts.csv"));
+  const std::string from = " --set tablets.initial=" + (d / "a" / "initial.csv").string();
+  const Result b = drumsim(run + from + " --set tablets.initial_contacts=" +
+                           (d / "a" / "initial_contacts.csv").string() + " --out " +
+                           (d / "b").string());
+  ASSERT_EQ(b.code, 0) << b.output;
+  EXPECT_EQ(read_text(d / "a" / "trajectory.csv"), read_text(d / "b" / "trajectory.csv"));
+  EXPECT_EQ(read_text(d / "a" / "initial_contacts.csv"),
+            read_text(d / "b" / "initial_contacts.csv"));
+  ASSERT_EQ(drumsim(run + from + " --out " + (d / "c").string()).code, 0);
+  EXPECT_NE(read_text(d / "a" / "trajectory.csv"), read_text(d / "c" / "trajectory.csv"));
+  EXPECT_FALSE(fs::exists(d / "c" / "initial_contacts.csv"));
+  // The springs are of a packing's tablets: without tablets.initial they are refused.
+  const Result alone = drumsim(run + " --set tablets.initial_contacts=" +
+                               (d / "a" / "initial_contacts.csv").string() + " --out " +
+                               (d / "e").string());
+  EXPECT_EQ(alone.code, 2);
+  EXPECT_NE(alone.output.find("key 'tablets.initial_contacts': needs tablets.initial"),
+            std::string::npos)
+      << alone.output;
+}
+
 // --resume takes the backend from the checkpoint and the directory is the run's: --backend and
 // --out were silently ignored (exit 0, the run resumed with dem in the old directory).
 TEST(Cli, ResumeRefusesBackendAndOut) {

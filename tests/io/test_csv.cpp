@@ -55,6 +55,57 @@ TEST(InitialCsv, BadInputNamesLineAndColumn) {
   EXPECT_THROW(read_initial_csv("/nonexistent/x.csv"), InputError);
 }
 
+// tablets.initial_contacts: by tablet id, the spring on id's side (a pair written from the
+// partner's side is negated onto the lower index's), walls by number; what was written reads back.
+TEST(ContactsCsv, ReadsPairsAndWallsByIdAndWritesThemBack) {
+  const std::vector<int> id = {10, 4, 7};  // tablet index -> id
+  const ContactHistory h = read_contacts_csv(
+      temp_file("contacts.csv", "kind,id,other,sx,sy,sz\n0,7,10,1e-6,2e-6,3e-6\n"
+                                "1,4,2,-1e-7,0,5e-7\n"),
+      id, 4);
+  ASSERT_EQ(h.pairs.size(), 1u);
+  EXPECT_EQ(h.pairs[0].i, 0);  // id 10
+  EXPECT_EQ(h.pairs[0].j, 2);  // id 7
+  EXPECT_EQ(h.pairs[0].spring[0], -1e-6);
+  EXPECT_EQ(h.pairs[0].spring[2], -3e-6);
+  ASSERT_EQ(h.walls, 4);
+  ASSERT_EQ(h.wall_springs.size(), 3u * 4 * 3);
+  EXPECT_EQ(h.wall_springs[3 * (4 * 1 + 2)], -1e-7);  // tablet index 1 (id 4), wall 2
+  EXPECT_EQ(h.wall_springs[3 * (4 * 1 + 2) + 2], 5e-7);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "drumsim_test_contacts_back.csv").string();
+  write_contacts_csv(path, h, id);
+  const ContactHistory back = read_contacts_csv(path, id, 4);
+  ASSERT_EQ(back.pairs.size(), 1u);
+  EXPECT_EQ(back.pairs[0].spring[1], h.pairs[0].spring[1]);
+  EXPECT_EQ(back.wall_springs, h.wall_springs);
+}
+
+TEST(ContactsCsv, BadInputNamesLineAndColumn) {
+  const std::string head = "kind,id,other,sx,sy,sz\n";
+  auto error = [](const std::string& text) {
+    try {
+      read_contacts_csv(temp_file("bad_contacts.csv", text), {0, 1, 2}, 3);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_NE(error("id,x\n").find("expected header"), std::string::npos);
+  EXPECT_NE(error(head + "0,5,1,0,0,0\n").find(":2: column 'id': 5 is no tablet"),
+            std::string::npos);
+  EXPECT_NE(error(head + "0,1,1,0,0,0\n").find("column 'other': 1 is the tablet itself"),
+            std::string::npos);
+  EXPECT_NE(error(head + "1,1,3,0,0,0\n").find("column 'other': wall 3 (the scene has walls 0..2)"),
+            std::string::npos);
+  EXPECT_NE(error(head + "2,1,0,0,0,0\n").find("column 'kind': 2"), std::string::npos);
+  EXPECT_NE(error(head + "0,0,1,0,0,0\n0,1,0,1,0,0\n").find(":3: the contact of tablets 1 and 0 "
+                                                           "is given twice"),
+            std::string::npos);
+  EXPECT_NE(error(head + "0,0,1,nan,0,0\n").find("column 'sx'"), std::string::npos);
+  EXPECT_THROW(read_contacts_csv("/nonexistent/c.csv", {0}, 3), InputError);
+}
+
 TEST(Trajectory, WriteThenReadGivesTheSameFrames) {
   const std::string path = (std::filesystem::temp_directory_path() / "drumsim_traj.csv").string();
   std::vector<int> id{0, 1};
