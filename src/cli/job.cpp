@@ -350,8 +350,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
     write_file_atomic(dir + "/scene.resolved.toml", scene_to_toml(scene));
     write_initial_csv(dir + "/initial.csv", prepared.state, prepared.model);
     if (!prepared.contacts.empty())  // (tablets.initial_contacts restarts with them)
-      write_contacts_csv(dir + "/initial_contacts.csv", prepared.contacts,
-                         std::vector<int>(prepared.state.id.begin(), prepared.state.id.end()));
+      write_contacts_csv(dir + "/initial_contacts.csv", prepared.contacts, prepared.state.id);
     packing = file_fingerprint(dir + "/initial.csv");
   };
 

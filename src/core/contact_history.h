@@ -18,4 +18,9 @@ struct ContactHistory {
   bool empty() const { return pairs.empty() && wall_springs.empty(); }
 };
 
+// The order of ContactHistory::pairs: by i, then j.
+inline bool pair_before(const ContactHistory::Pair& a, const ContactHistory::Pair& b) {
+  return a.i != b.i ? a.i < b.i : a.j < b.j;
+}
+
 }  // namespace drumsim

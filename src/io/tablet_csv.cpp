@@ -132,7 +132,7 @@ void write_initial_csv(const std::string& path, const State& s, const Model& m) 
 }
 
 void write_contacts_csv(const std::string& path, const ContactHistory& h,
-                        const std::vector<int>& id) {
+                        std::span<const int> id) {
   AtomicFile f(path);
   f.write(std::string(kContactsHeader) + "\n");
   for (const ContactHistory::Pair& p : h.pairs)
@@ -148,7 +148,7 @@ void write_contacts_csv(const std::string& path, const ContactHistory& h,
   f.commit();
 }
 
-ContactHistory read_contacts_csv(const std::string& path, const std::vector<int>& id, int walls) {
+ContactHistory read_contacts_csv(const std::string& path, std::span<const int> id, int walls) {
   std::ifstream in = open_input(path, "contacts CSV");
   CsvLineParser p(path, kContactsHeader);
   std::string line;
@@ -197,9 +197,7 @@ ContactHistory read_contacts_csv(const std::string& path, const std::vector<int>
                        " (0 = a pair of tablets, 1 = a tablet and a wall)");
     }
   }
-  std::sort(h.pairs.begin(), h.pairs.end(), [](const auto& a, const auto& b) {
-    return a.i != b.i ? a.i < b.i : a.j < b.j;
-  });
+  std::sort(h.pairs.begin(), h.pairs.end(), pair_before);
   return h;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 #include <functional>
 #include <istream>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -28,11 +29,11 @@ void write_initial_csv(const std::string& path, const State& s, const Model& m);
 // one, 3 + k plane k). `id` gives each tablet index's id.
 inline constexpr const char* kContactsHeader = "kind,id,other,sx,sy,sz";
 void write_contacts_csv(const std::string& path, const ContactHistory& h,
-                        const std::vector<int>& id);
+                        std::span<const int> id);
 // Reads it for the tablets with these ids and `walls` walls per tablet. Throws InputError naming
 // file:line for a bad header or number, an unknown kind, id or wall, a pair of a tablet with
 // itself, or a contact given twice.
-ContactHistory read_contacts_csv(const std::string& path, const std::vector<int>& id, int walls);
+ContactHistory read_contacts_csv(const std::string& path, std::span<const int> id, int walls);
 
 // Appends one frame to an open trajectory file (header written by the caller).
 void write_trajectory_frame(AtomicFile& f, const FrameView& frame, int precision);

@@ -85,7 +85,7 @@ TEST(ContactsCsv, BadInputNamesLineAndColumn) {
   const std::string head = "kind,id,other,sx,sy,sz\n";
   auto error = [](const std::string& text) {
     try {
-      read_contacts_csv(temp_file("bad_contacts.csv", text), {0, 1, 2}, 3);
+      read_contacts_csv(temp_file("bad_contacts.csv", text), std::vector<int>{0, 1, 2}, 3);
     } catch (const InputError& e) {
       return std::string(e.what());
     }
@@ -103,7 +103,7 @@ TEST(ContactsCsv, BadInputNamesLineAndColumn) {
                                                            "is given twice"),
             std::string::npos);
   EXPECT_NE(error(head + "0,0,1,nan,0,0\n").find("column 'sx'"), std::string::npos);
-  EXPECT_THROW(read_contacts_csv("/nonexistent/c.csv", {0}, 3), InputError);
+  EXPECT_THROW(read_contacts_csv("/nonexistent/c.csv", std::vector<int>{0}, 3), InputError);
 }
 
 TEST(Trajectory, WriteThenReadGivesTheSameFrames) {

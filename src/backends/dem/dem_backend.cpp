@@ -438,10 +438,6 @@ class DemBackend final : public Backend {
     sweep(now, w_, 0, Sweep::kForces, 0, w_.step, flags);
   }
 
-  static bool pair_before(const ContactHistory::Pair& a, const ContactHistory::Pair& b) {
-    return a.i != b.i ? a.i < b.i : a.j < b.j;
-  }
-
   // Cross pairs [c0, c1)'s springs back into the neighbour list (before a build or a checkpoint).
   void store_cross_springs(int c0, int c1) {
     for (int c = c0; c < c1; ++c)
