@@ -371,7 +371,8 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
       blocker = std::string("the ") + ob->name() + " output";
     }
   if (!o.export_only && scene.output.checkpoint_interval > 0 && !checkpointable)
-    throw InputError("output.checkpoint_interval: " + blocker + " cannot be checkpointed");
+    throw InputError(where_given(scene, {"output.checkpoint_interval"}) +
+                     "key 'output.checkpoint_interval': " + blocker + " cannot be checkpointed");
   backend->init(model, state);
   if (!resume) backend->set_contact_history(prepared.contacts);  // the settled bed's springs
 
