@@ -1,5 +1,5 @@
 add_library(drumsim_job job.cpp observers.cpp)
-target_link_libraries(drumsim_job PUBLIC drumsim_sim drumsim_analysis)
+target_link_libraries(drumsim_job PUBLIC drumsim_sim drumsim_analysis drumsim_version)
 if(TARGET drumsim_render)
   target_sources(drumsim_job PRIVATE frame_observer.cpp)
   target_link_libraries(drumsim_job PUBLIC drumsim_render)

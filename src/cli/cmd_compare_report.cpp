@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cli/compare.h"
+#include "core/version.h"
 #include "io/atomic_file.h"
 
 namespace drumsim::compare {
@@ -158,6 +159,7 @@ json build_report(const ReportInput& in) {
   const Scene& scene = *in.scene;
   json r;
   r["command"] = in.command;
+  r["drumsim_version"] = version();
   r["scene"] = scene.name;
   r["scene_path"] = in.scene_path;
   r["backends"] = in.backends;
@@ -293,7 +295,8 @@ void write_report(const std::string& dir, const json& r) {
 
   // compare.md: the table a person reads.
   std::string md = "# drumsim compare: " + r["scene"].get<std::string>() + "\n\n";
-  md += "Command: `" + r["command"].get<std::string>() + "`\n\n";
+  md += "Command: `" + r["command"].get<std::string>() + "`, drumsim " +
+        r["drumsim_version"].get<std::string>() + "\n\n";
   md += "Scene `" + r["scene_path"].get<std::string>() + "`, " +
         fmt("%g", r["duration_s"].get<double>()) + " s of rotation, " +
         std::to_string(r["seeds"].get<int>()) +

@@ -22,6 +22,7 @@
 #include "io/checkpoint.h"
 #include "io/tablet_csv.h"
 #include "core/timestep.h"
+#include "core/version.h"
 #include "sim/runner.h"
 
 namespace drumsim {
@@ -382,6 +383,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
     nlohmann::json summary;
     summary["scene"] = scene.name;
     summary["backend"] = std::string(backend->name());
+    summary["drumsim_version"] = version();
     summary["exported_only"] = true;
     summary["liggghts_dir"] = "liggghts";  // in the run directory, as liggghts_dumps
     summary["n_tablets"] = model.n;
@@ -449,6 +451,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   nlohmann::json summary;
   summary["scene"] = scene.name;
   summary["backend"] = std::string(backend->name());
+  summary["drumsim_version"] = version();
   summary["n_tablets"] = model.n;
   summary["dt_s"] = model.dt;
   summary["dt_auto"] = prepared.timestep.automatic;

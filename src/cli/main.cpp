@@ -8,11 +8,13 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/version.h"
 
 int main(int argc, char** argv) {
   using namespace drumsim;
   CLI::App app{"drumsim: DEM simulation of tablets in a rotating coating drum"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("drumsim ") + version());
   std::vector<Command> commands = {add_run_command(app), add_schema_command(app)};
   commands.push_back(add_analyze_command(app));
 #ifdef DRUMSIM_HAVE_RENDER

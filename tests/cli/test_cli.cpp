@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -541,6 +542,13 @@ TEST(Cli, ShortRunWritesEveryOutput) {
     EXPECT_TRUE(s.contains(k)) << k;
   EXPECT_EQ(s["n_tablets"], 60);
   EXPECT_GT(s["steps"].get<int>(), 100);
+  // The build that made it, as `drumsim --version` prints it.
+  const Result version = drumsim("--version");
+  ASSERT_EQ(version.code, 0) << version.output;
+  const std::string v = s["drumsim_version"].get<std::string>();
+  EXPECT_EQ(version.output, "drumsim " + v + "\n");
+  EXPECT_TRUE(std::regex_match(v, std::regex(R"(\d+\.\d+\.\d+ \((git [0-9a-f]{12}(\+dirty)?|no git)\))")))
+      << v;
   // The resolved scene is itself a valid scene that resolves to the same text.
   const drumsim::Scene resolved = drumsim::load_scene((d / "out" / "scene.resolved.toml").string());
   EXPECT_EQ(resolved.tablets.count, 60);
