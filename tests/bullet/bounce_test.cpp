@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "backends/backend.h"
 #include "core/error.h"
@@ -85,20 +86,43 @@ INSTANTIATE_TEST_SUITE_P(BulletBounce, DropTest,
                          ::testing::Combine(::testing::Values(0.5, 0.9),
                                             ::testing::Values(1e-4, 1e-3)));
 
-// Head-on pair at 0.4 m/s: separation / approach speed = e_tablet within 0.5 %; the wall's e
-// must not leak into tablet-tablet contacts.
+// Bullet's own restitution threshold (0.2 m/s by default) would make every impact slower than
+// that perfectly plastic, and in a drum most are (contact-model.md's Bullet pitfall): ours is
+// 5 |g| dt (4.9 mm/s at dt = 1e-4 s, 49 mm/s at 1e-3 s). A drop from 1 mm hits at 0.14 m/s:
+// the speed after the bounce over the speed before is e, to e (|g| dt / v + 0.5 %) (the bounce
+// step adds |g| dt before the impulse). With Bullet's threshold it would be ~0.
+TEST(BulletBounce, SlowDropStillRebounds) {
+  const double g = 9.81;
+  for (double e : {0.5, 0.9})
+    for (double dt : {1e-4, 1e-3}) {
+      Rig rig = make_rig(floor_scene(0.5, e), dt, {{0, kR + 0.001, 0}}, {{}});
+      double before = 0, after = 0;
+      for (int k = 0; k < 100000 && after <= 0; ++k) {
+        const double vy = rig.state.vel[1];
+        rig.backend->step(rig.model, rig.state, 1);
+        if (rig.state.vel[1] > 0) before = vy, after = rig.state.vel[1];
+      }
+      ASSERT_LT(before, -0.12);  // 0.14 m/s less the last step's g dt
+      EXPECT_NEAR(after / -before, e, e * (g * dt / -before + 0.005)) << "e = " << e << ", dt = " << dt;
+    }
+}
+
+// Head-on pair at 0.4 and at 0.1 m/s (below Bullet's default restitution threshold):
+// separation / approach speed = e_tablet within 0.5 %; the wall's e must not leak into
+// tablet-tablet contacts.
 TEST(BulletBounce, HeadOnPairRestitution) {
-  for (double e : {0.3, 0.7, 0.9}) {
-    Scene s;
-    s.world.gravity = Vec3{};
-    s.tablet_material.restitution = e;
-    s.wall_material.restitution = 1.0;
-    const double x0 = 1.2 * kR;
-    Rig rig = make_rig(s, 1e-4, {{-x0, 0, 0}, {x0, 0, 0}}, {{0.2, 0, 0}, {-0.2, 0, 0}});
-    for (int k = 0; k < 200; ++k) rig.backend->step(rig.model, rig.state, 1);
-    const double separation = rig.state.vel[3] - rig.state.vel[0];
-    EXPECT_NEAR(separation / 0.4, e, 0.005 * e) << "e = " << e;
-  }
+  for (double v : {0.4, 0.1})
+    for (double e : {0.3, 0.7, 0.9}) {
+      Scene s;
+      s.world.gravity = Vec3{};
+      s.tablet_material.restitution = e;
+      s.wall_material.restitution = 1.0;
+      const double x0 = 1.2 * kR;
+      Rig rig = make_rig(s, 1e-4, {{-x0, 0, 0}, {x0, 0, 0}}, {{v / 2, 0, 0}, {-v / 2, 0, 0}});
+      for (int k = 0; k < 200 * 0.4 / v; ++k) rig.backend->step(rig.model, rig.state, 1);
+      const double separation = rig.state.vel[3] - rig.state.vel[0];
+      EXPECT_NEAR(separation / v, e, 0.005 * e) << "e = " << e << ", v = " << v;
+    }
 }
 
 // A tablet launched sliding (no spin) on a plane of friction mu: rolling starts at
@@ -134,7 +158,19 @@ TEST(BulletBackend, RefusesTooLongStep) {
   BackendOptions opts;
   opts.bullet = s.bullet;
   auto b = make_backend("bullet", opts);
-  EXPECT_THROW(b->init(m, make_state(t)), InputError);
+  try {
+    b->init(m, make_state(t));
+    ADD_FAILURE() << "a step of 1/240 s was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("backend.bullet.dt = 0.00416667 s is too long"),
+              std::string::npos)
+        << e.what();
+  }
+  // The control: the default step (5e-4 s) is accepted for the same tablet.
+  s.bullet.dt = 5e-4;
+  opts.bullet = s.bullet;
+  auto ok = make_backend("bullet", opts);
+  EXPECT_NO_THROW(ok->init(compile_model(s, t.radius, 1e-4), make_state(t)));
 }
 
 }  // namespace

@@ -49,8 +49,14 @@ TEST(Motion, SpinTurnsTheOrientationAtOmegaAndStaysUnit) {
   for (int done = 0, len = 7; done < 3000; done += len, len = len * 3 % 41 + 1)
     pieces.step(std::min(len, 3000 - done));
   const double theta = 3000 * 2 * std::atan(w * dt / 2);
-  EXPECT_NEAR(theta / (w * 0.3), 1.0, 1e-5);
   const double* q = whole.state.quat.data();
+  // The simulated angle (from the quaternion, modulo 4 pi) is |w| t to second order: the
+  // first-order update's lag |w| t (|w| dt)^2 / 12 = 1.3e-4 rad here, to 1e-7 rad.
+  const double along = q[1] * axis.x + q[2] * axis.y + q[3] * axis.z;  // sin(turned / 2)
+  double turned = 2 * std::atan2(along, q[0]);
+  if (turned < 0) turned += 4 * M_PI;
+  const double expected = w * 0.3 * (1 - w * dt * w * dt / 12);
+  EXPECT_NEAR(turned, std::fmod(expected, 4 * M_PI), 1e-7);
   EXPECT_NEAR(q[0], std::cos(theta / 2), 1e-9);
   EXPECT_NEAR(q[1], std::sin(theta / 2) * axis.x, 1e-9);
   EXPECT_NEAR(q[2], std::sin(theta / 2) * axis.y, 1e-9);
@@ -203,16 +209,18 @@ namespace {
 // The tablet of the next two tests: see the first.
 struct StickingTablet {
   static constexpr double kG = 9.81, kV0 = 1e-4, kDt = 1e-5;
-  Scene scene = bare_scene(1.0, 1.0);
-  double period = 0;
+  Scene scene;
+  PairLaw law;
+  double period = 0;  // undamped
+  double delta0 = 0, kt = 0;
   TabletSet start;
-  StickingTablet() {
+  explicit StickingTablet(double e = 1.0) : scene(bare_scene(e, 1.0)) {
     scene.world.gravity = {0, -kG, 0};
     scene.planes.push_back({{0, 0, 0}, {0, 1, 0}});
     const double m = mass_of(scene, kR);
-    const PairLaw law = make_pair_law(scene.tablet_material, scene.wall_material, 1.0, 1.0);
-    const double delta0 = std::pow(m * kG / (4.0 / 3.0 * law.e_star * std::sqrt(kR)), 2.0 / 3.0);
-    const double kt = 8 * law.g_star * std::sqrt(kR * delta0);
+    law = make_pair_law(scene.tablet_material, scene.wall_material, e, 1.0);
+    delta0 = std::pow(m * kG / (4.0 / 3.0 * law.e_star * std::sqrt(kR)), 2.0 / 3.0);
+    kt = 8 * law.g_star * std::sqrt(kR * delta0);
     period = 2 * std::numbers::pi / std::sqrt(7 * kt / (2 * m));
     start = tablets({{0, kR - delta0, 0}}, {{kV0, 0, 0}}, kR);
   }
@@ -244,6 +252,53 @@ TEST(Springs, StickingTabletOscillatesWithTheMindlinStiffness) {
   EXPECT_NEAR(measured, period, 0.005 * period);
   EXPECT_NEAR(v_max, v0, 0.01 * v0);
   EXPECT_NEAR(v_min, 3.0 / 7.0 * v0, 0.01 * v0);
+}
+
+// The tangential dashpot, which the tests above cannot see (e = 1 there, and a sliding contact
+// feels only the Coulomb limit). The sticking tablet with e = 0.9 and 0.7: the contact point is
+// a damped oscillator, mass 2m/7, stiffness k_t, damping eta_t, so the centre's speed swings about
+// 5/7 v0 with an amplitude that falls by exp(-2 pi zeta / sqrt(1 - zeta^2)) per period, zeta =
+// eta_t / (2 sqrt(k_t 2m/7)). Hertz-Mindlin (the default): eta_t = 2 sqrt(5/6) (alpha*/sqrt 5)
+// sqrt(m k_t), zeta = alpha* sqrt(7/12); Tsuji's option: eta_t = eta_n = alpha* sqrt(m k_n)
+// delta^(1/4), k_n = 4/3 E* sqrt(R), zeta = (alpha*/2) sqrt(7 k_n sqrt(delta) / (2 k_t)).
+// alpha* is the law's (calibrated to e, tested above). Measured from successive speed maxima
+// (the mean of the ratios of 4 periods), to 2 % of the decrement 2 pi zeta / sqrt(1 - zeta^2),
+// and the damped period (successive maxima) to 0.5 %, at dt = 1e-5 and 5e-6 s.
+TEST(Springs, TheTangentialDashpotDampsTheStickingTablet) {
+  for (TangentialDamping mode : {TangentialDamping::kHertzMindlin, TangentialDamping::kTsuji})
+    for (double e : {0.9, 0.7})
+      for (double dt : {1e-5, 5e-6}) {
+        StickingTablet st(e);
+        st.scene.contact.tangential_damping = mode;
+        const double m = mass_of(st.scene, kR), a = st.law.alpha_star;
+        const double kn_d = 4.0 / 3.0 * st.law.e_star * std::sqrt(kR * st.delta0);
+        const double zeta = mode == TangentialDamping::kHertzMindlin
+                                ? a * std::sqrt(7.0 / 12.0)
+                                : 0.5 * a * std::sqrt(7.0 * kn_d / (2.0 * st.kt));
+        const double decrement = 2 * std::numbers::pi * zeta / std::sqrt(1 - zeta * zeta);
+        const double period = st.period / std::sqrt(1 - zeta * zeta);
+        const char* name = mode == TangentialDamping::kHertzMindlin ? "hertz-mindlin" : "tsuji";
+        Sim sim(st.scene, st.start, dt);
+        // Maxima of the centre's speed (parabolic vertex through three samples).
+        std::vector<double> peak_t, peak_a;
+        double v2 = sim.v(0).x, v1 = v2, t1 = 0;
+        while (sim.state.time < 5.2 * period && peak_t.size() < 5) {
+          sim.step();
+          const double v = sim.v(0).x;
+          if (sim.state.time > 2 * dt && v1 > v2 && v1 >= v) {
+            const double c = 0.5 * (v2 - v) / (v2 - 2 * v1 + v);
+            peak_t.push_back(t1 + c * dt);
+            peak_a.push_back(v1 - 0.125 * (v2 - v) * (v2 - v) / (v2 - 2 * v1 + v) - 5.0 / 7.0 * st.kV0);
+          }
+          v2 = v1, v1 = v, t1 = sim.state.time;
+        }
+        ASSERT_EQ(peak_t.size(), 5u) << name << " e=" << e;
+        double log_ratio = 0;
+        for (int k = 0; k < 4; ++k) log_ratio += std::log(peak_a[k] / peak_a[k + 1]) / 4;
+        EXPECT_NEAR(log_ratio, decrement, 0.02 * decrement) << name << " e=" << e << " dt=" << dt;
+        EXPECT_NEAR((peak_t[4] - peak_t[0]) / 4, period, 0.005 * period)
+            << name << " e=" << e << " dt=" << dt;
+      }
 }
 
 // The wall springs survive a hand-over to a new backend (contact_history, then
