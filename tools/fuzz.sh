@@ -4,6 +4,11 @@
 #   tools/fuzz.sh [SECONDS] [TARGET...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if ! command -v clang++ >/dev/null 2>&1; then
+  echo "tools/fuzz.sh: clang++ not found; fuzzing needs clang with libFuzzer, which" \
+       "tools/install-deps.sh does not install: apt-get install clang (Debian 12: clang 14)" >&2
+  exit 1
+fi
 seconds=${1:-600}; shift || true
 targets=("$@"); ((${#targets[@]})) || targets=(scene csv dump)
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DDRUMSIM_FUZZ=ON -DDRUMSIM_TESTS=OFF \

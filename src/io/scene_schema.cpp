@@ -52,7 +52,7 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
            "Drum rotation time after settling (the paper's T0 = 10 s); the analysis window.");
   v.number("settle", s.simulation.settle, Range::non_negative(), "s",
            "Minimum settling time under gravity before rotation; settling continues until the "
-           "bed is at rest (fastest tablet < 5 mm/s), for at most 10x this time.");
+           "bed is at rest (fastest tablet < 5 mm/s), for at most max(10x this time, 0.5 s).");
   v.number_or_auto("dt", s.simulation.dt, Range::positive(), "s",
                    "Time step, or \"auto\" = min(0.2 Rayleigh time, Hertz contact time / 30).");
   v.seed("seed", s.simulation.seed, "Seed of the random fill (non-negative integer).");
