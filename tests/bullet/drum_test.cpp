@@ -181,10 +181,15 @@ TEST(BulletDrum, TimeMappingAndWallDrag) {
   EXPECT_DOUBLE_EQ(s.time, t_expect);
   EXPECT_NEAR(s.drum_angle, m.omega * t_expect, 1e-12);
   EXPECT_EQ(s.id[0], 7);
-  // Rolling on the wall: spin omega_z = (Omega R_d - v) / r ~ Omega R_d / r (here 52 rad/s),
-  // 0 if the solver saw a wall at rest; the tablet rocks up the +x side (to about 1.5 mm at a
+  // Rolling on the wall without slip: the contact point moves with the wall, v_t + omega_z r =
+  // Omega R_d, with v_t the centre's velocity along e_theta = z x n (n = outward radial unit
+  // vector), so omega_z = (Omega R_d - v_t) / r (here 56.75 rad/s), to 0.2 % (measured 0.002 %);
+  // 0 if the solver saw a wall at rest. The tablet rocks up the +x side (to about 1.5 mm at a
   // quarter period of sqrt(7 (R_d - r) / 5 g) 2 pi = 0.32 s).
-  EXPECT_NEAR(s.omega[2], m.omega * m.drum_radius / 0.002, 0.15 * m.omega * m.drum_radius / 0.002);
+  const double rho = std::hypot(s.pos[0], s.pos[1]);
+  const double v_t = (-s.pos[1] * s.vel[0] + s.pos[0] * s.vel[1]) / rho;
+  const double spin = (m.omega * m.drum_radius - v_t) / 0.002;
+  EXPECT_NEAR(s.omega[2], spin, 0.002 * spin);
   EXPECT_GT(s.pos[0], 0.0005);
 }
 

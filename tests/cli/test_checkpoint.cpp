@@ -15,6 +15,7 @@
 #include "common/run_cli.h"
 
 using drumsim::test::read_text;
+using drumsim::test::run_drumsim;
 using drumsim::test::spawn_drumsim;
 using drumsim::test::wait_exit;
 
@@ -189,35 +190,45 @@ TEST_F(Checkpoint, CorruptedTruncatedOrForeignCheckpointsAreRefused) {
   fs::remove_all(d);
   fs::copy(ref_, d);
   const std::string good = read_text(d / "checkpoint.bin");
+  const std::string good_scene = read_text(d / "scene.resolved.toml");
   ASSERT_GT(good.size(), 100u);
-  auto resume_code = [&] { return wait_exit(spawn_drumsim({"run", "--resume", d.string(), "--quiet"})); };
+  // Each refusal exits 2 with its own reason.
+  auto refused = [&](const std::string& reason) {
+    const auto r = run_drumsim("run --resume " + d.string() + " --quiet");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(reason), std::string::npos) << "expected '" << reason << "' in: " << r.output;
+  };
   // The run is complete: nothing to resume (it used to complain about a missing partial file).
-  EXPECT_EQ(resume_code(), 2);
+  refused("this run is complete (it has its summary.json): nothing to resume");
   fs::remove(d / "summary.json");  // as after an interruption, for the checkpoint's own checks
   // A directory in its place (was an internal error, exit 1).
   fs::rename(d / "checkpoint.bin", d / "checkpoint.saved");
   fs::create_directory(d / "checkpoint.bin");
-  EXPECT_EQ(resume_code(), 2);
+  refused("checkpoint.bin: is a directory");
   fs::remove(d / "checkpoint.bin");
   fs::rename(d / "checkpoint.saved", d / "checkpoint.bin");
   // Truncated.
   std::ofstream(d / "checkpoint.bin", std::ios::binary) << good.substr(0, good.size() / 2);
-  EXPECT_EQ(resume_code(), 2);
+  refused("checkpoint.bin: truncated checkpoint");
   // One flipped byte in the payload: checksum mismatch.
   std::string flipped = good;
   flipped[flipped.size() / 2] ^= 0x40;
   std::ofstream(d / "checkpoint.bin", std::ios::binary) << flipped;
-  EXPECT_EQ(resume_code(), 2);
+  refused("checkpoint checksum mismatch");
   // Another scene: the fingerprint differs.
   std::ofstream(d / "checkpoint.bin", std::ios::binary) << good;
-  std::ofstream(d / "scene.resolved.toml", std::ios::app) << "\n[drum]\n";
-  std::string scene = read_text(d / "scene.resolved.toml");
+  std::string scene = good_scene;
   scene.replace(scene.find("rpm = 50.0"), 10, "rpm = 51.0");
-  std::ofstream(d / "scene.resolved.toml") << scene.substr(0, scene.rfind("\n[drum]\n"));
-  EXPECT_EQ(resume_code(), 2);
-  // Missing.
+  std::ofstream(d / "scene.resolved.toml") << scene;
+  refused("the checkpoint belongs to another scene");
+  // Missing, with the run's own scene back: the missing file is the only fault.
+  std::ofstream(d / "scene.resolved.toml") << good_scene;
   fs::remove(d / "checkpoint.bin");
-  EXPECT_EQ(resume_code(), 2);
+  refused("checkpoint.bin: no checkpoint");
+  // The control: with the good checkpoint back, its checks pass and the resume stops only at
+  // the next one (this complete run has no partial outputs to continue).
+  std::ofstream(d / "checkpoint.bin", std::ios::binary) << good;
+  refused("partial output of the interrupted run is missing");
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "common/files.h"
 #include "common/run_cli.h"
@@ -197,11 +198,14 @@ TEST(Cli, RefusedSettingsLeaveAnExistingOutputDirectoryAsItWas) {
   const std::string scene = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml";
   for (const char* f : {"mine.txt", "scene.resolved.toml", "initial.csv", "checkpoint.bin"})
     write(d / f, std::string("an earlier run's ") + f + "\n");
-  for (const std::string& bad : {std::string(" --backend bullet --set backend.bullet.dt=1.0"),
-                                 std::string(" --procs 2")}) {
+  for (const auto& [bad, reason] :
+       {std::pair<std::string, std::string>{" --backend bullet --set backend.bullet.dt=1.0",
+                                            "backend.bullet.dt = 1 s is too long"},
+        {" --procs 2", "--procs, --export-only and --keep-dumps are for --backend liggghts"}}) {
     const Result r = drumsim("run " + scene + " --set tablets.fill=0.05" + bad + " --out " +
                              d.string());
     EXPECT_EQ(r.code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find(reason), std::string::npos) << r.output;
     for (const char* f : {"mine.txt", "scene.resolved.toml", "initial.csv", "checkpoint.bin"}) {
       std::ifstream in(d / f);
       std::string line;
@@ -482,7 +486,11 @@ TEST(Cli, ABigDrumWithFewTabletsIsFilledOrRefusedQuickly) {
 
 TEST(Cli, BadOptionExitsTwo) {
   EXPECT_EQ(drumsim("run").code, 2);
-  EXPECT_EQ(drumsim("run x.toml --threads 0").code, 2);
+  const Result threads = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
+                                 "/scenes/yamane1995.toml --threads 0");
+  EXPECT_EQ(threads.code, 2);
+  EXPECT_NE(threads.output.find("--threads: Value 0 not in range 1 to 256"), std::string::npos)
+      << threads.output;
   EXPECT_EQ(drumsim("frobnicate").code, 2);
   EXPECT_NE(drumsim("frobnicate").output.find("unknown command 'frobnicate' (commands: run,"),
             std::string::npos);
@@ -549,9 +557,11 @@ TEST(Cli, ShortRunWritesEveryOutput) {
   EXPECT_EQ(version.output, "drumsim " + v + "\n");
   EXPECT_TRUE(std::regex_match(v, std::regex(R"(\d+\.\d+\.\d+ \((git [0-9a-f]{12}(\+dirty)?|no git)\))")))
       << v;
-  // The resolved scene is itself a valid scene that resolves to the same text.
+  // The resolved scene is itself a valid scene, with the run's settings (the text round trip
+  // is IoScene's).
   const drumsim::Scene resolved = drumsim::load_scene((d / "out" / "scene.resolved.toml").string());
   EXPECT_EQ(resolved.tablets.count, 60);
+  EXPECT_EQ(resolved.simulation.duration, 0.1);
   // No temporaries left behind.
   for (const auto& e : fs::directory_iterator(d / "out"))
     EXPECT_EQ(e.path().extension(), e.path().extension() == ".tmp" ? ".none" : e.path().extension());

@@ -96,12 +96,31 @@ void check_json(const fs::path& dir) {
       EXPECT_TRUE(checks[key]["backends"][b]["measured"].is_number()) << key << " " << b;
       EXPECT_TRUE(checks[key]["backends"][b]["target"].is_number()) << key << " " << b;
     }
-  // Both backends bounce like the scene's e (0.9) within a few per cent.
+  // Measured against target. Both backends bounce with the scene's e = 0.9: head on within
+  // 0.5 %, the drop (gravity acts during the contact and the flight) within 1 %, its height
+  // ratio e^2 within 2 % (measured on the default scene: DEM -0.0 / -0.4 / -0.8 %, Bullet -0.0 /
+  // +0.3 / +0.5 %). The DEM's head-on contact lasts the elastic Hertz time to 1 % (damping at
+  // e = 0.9 changes it by 0.1 %) and its peak overlap lies below the elastic one by the damping,
+  // within 6 % (measured -4.2 %); Bullet's contact is one step, so it has no such target.
+  auto measured = [&](const char* key, const std::string& b) {
+    return checks[key]["backends"][b]["measured"].get<double>();
+  };
+  auto target = [&](const char* key, const std::string& b) {
+    return checks[key]["backends"][b]["target"].get<double>();
+  };
   for (const std::string& b : kBackends) {
-    EXPECT_NEAR(checks["drop_restitution"]["backends"][b]["measured"].get<double>(), 0.9, 0.02);
-    EXPECT_NEAR(checks["head_on_restitution"]["backends"][b]["measured"].get<double>(), 0.9,
-                0.02);
+    EXPECT_NEAR(target("head_on_restitution", b), 0.9, 1e-12);
+    EXPECT_NEAR(target("drop_restitution", b), 0.9, 1e-12);
+    EXPECT_NEAR(target("drop_rebound_ratio", b), 0.81, 1e-12);
+    EXPECT_NEAR(measured("head_on_restitution", b), 0.9, 0.005 * 0.9) << b;
+    EXPECT_NEAR(measured("drop_restitution", b), 0.9, 0.01 * 0.9) << b;
+    EXPECT_NEAR(measured("drop_rebound_ratio", b), 0.81, 0.02 * 0.81) << b;
   }
+  const double tc = target("head_on_contact_time_s", "dem");
+  EXPECT_NEAR(measured("head_on_contact_time_s", "dem"), tc, 0.01 * tc);
+  const double overlap = target("head_on_peak_overlap_ratio", "dem");
+  EXPECT_LT(measured("head_on_peak_overlap_ratio", "dem"), overlap);
+  EXPECT_GT(measured("head_on_peak_overlap_ratio", "dem"), 0.94 * overlap);
 }
 
 void check_csv_and_markdown(const fs::path& dir) {

@@ -114,9 +114,14 @@ TEST(LiggghtsDeck, RestitutionIsTheScenesWithClosedFormCalibration) {
   ASSERT_EQ(e.size(), 5u);
   EXPECT_NEAR(e[1], 0.9, 1e-12);
   EXPECT_NEAR(e[2], 0.8, 1e-12);
-  // The exact calibration (default) needs a little more damping: e = 0.9 -> 0.8979.
+  // The exact calibration (default) needs a little more damping than the closed form: the deck
+  // passes the e whose closed form is the exact alpha*, inverted analytically,
+  // e_L = exp(-alpha* pi / sqrt(5 - alpha*^2)), which lies below the scene's 0.9.
   const Fixture g = make_fixture();
-  EXPECT_NEAR(liggghts_restitution(g.model.tablet_tablet), 0.8979, 5e-4);
+  const double a = g.model.tablet_tablet.alpha_star;
+  const double e_l = liggghts_restitution(g.model.tablet_tablet);
+  EXPECT_NEAR(e_l, std::exp(-a * std::numbers::pi / std::sqrt(5 - a * a)), 1e-12);
+  EXPECT_LT(e_l, 0.9 - 1e-3);
 }
 
 TEST(LiggghtsDeck, PrimitiveCylinderTurnsSoTheContactPointMovesWithTheDrum) {

@@ -94,14 +94,32 @@ TEST(LiggghtsRun, ReplaysItsFramesAndTracksTheDemKernel) {
     EXPECT_LT(median, 5e-6) << "frame " << k;
     EXPECT_LT(worst, 5e-5) << "frame " << k;
   }
-  // Quaternions stay unit; spinning tablets turned.
-  double turned = 0;
+  // The control: in these 10 ms the bed itself moved far more than the gap allowed above.
+  EXPECT_GT(position_gap(ds, p.state).first, 10 * 5e-6);
+  // Orientations: LIGGGHTS dumps no orientation for spheres; the backend turns each tablet by
+  // the mean of consecutive frames' angular velocities (trapezoid over 2.6 ms, the length of a
+  // contact, so collisions within a frame are smoothed). Unit to 1e-12, and the angle between
+  // each tablet's orientation and the DEM's (2 acos |q_l . q_d|) within 10 % of the angle the
+  // DEM's turned by, median against median and worst against worst (measured 6 % and 5 %: 3.2
+  // and 31 mrad against 52 and 580); a replay that did not turn the tablets would be 100 % off.
+  std::vector<double> apart, turned;
   for (int i = 0; i < ls.n; ++i) {
     const double* q = &ls.quat[4 * i];
+    const double* d = &ds.quat[4 * i];
+    const double* q0 = &p.state.quat[4 * i];
     EXPECT_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1.0, 1e-12);
-    turned = std::max(turned, 1.0 - std::abs(q[0]));
+    auto angle = [](const double* a, const double* b) {
+      const double c = std::abs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]);
+      return 2 * std::acos(std::min(1.0, c));
+    };
+    apart.push_back(angle(q, d));
+    turned.push_back(angle(d, q0));
   }
-  EXPECT_GT(turned, 0.0);
+  std::sort(apart.begin(), apart.end());
+  std::sort(turned.begin(), turned.end());
+  EXPECT_LT(apart[apart.size() / 2], 0.1 * turned[turned.size() / 2]);
+  EXPECT_LT(apart.back(), 0.1 * turned.back());
+  EXPECT_GT(turned[turned.size() / 2], 0.01);  // rad: the tablets did turn
   EXPECT_GT(lig->max_overlap_ratio(), 0.0);
   EXPECT_LT(lig->max_overlap_ratio(), 0.5);
   // Replayed frames are gone except the last; the log is kept.
