@@ -105,6 +105,83 @@ std::int64_t scan_sites(const Scene& scene, int count, double a, double margin, 
   return found;
 }
 
+
+// The fill for tablets of different sizes that no lattice holds (a lattice is spaced by the
+// largest tablet, so it holds (r_mean / r_max)^3 as many): random sequential addition with each
+// tablet's own radius, from the bottom up. Tablets are placed largest first, each at uniformly
+// random points of the drum below a height h_top (along gravity) until one keeps a gap of
+// 0.02 r_max to every placed tablet and to the walls and planes; after kTries such points
+// without a place h_top rises by r_max / 2, starting 2.5 r_max above the drum's lowest point.
+// The bed so built is about as dense as random addition gets (~0.38 solid fraction below
+// h_top), close to where it settles. Positions go to `pos` by tablet index; returns how many
+// were placed (all, or fewer when even the whole drum holds no more).
+int place_by_size(const Scene& scene, const std::vector<double>& radius, double r_max, Rng& rng,
+                  std::vector<double>& pos) {
+  constexpr int kTries = 400;
+  const int n = static_cast<int>(radius.size());
+  const double rd = 0.5 * scene.drum.diameter, hl = 0.5 * scene.drum.length;
+  const double gap = 0.02 * r_max;
+  const Vec3 g = norm(scene.world.gravity) > 0 ? normalized(scene.world.gravity) : Vec3{0, -1, 0};
+  const double reach = rd * std::hypot(g.x, g.y) + hl * std::abs(g.z);  // heights in [-reach, reach]
+  // Placed tablets by cell (cells >= 2 r_max + gap, so neighbours are in the 27 around).
+  const double cell = 2 * r_max + gap;
+  const int dims[3] = {static_cast<int>(2 * rd / cell) + 1, static_cast<int>(2 * rd / cell) + 1,
+                       static_cast<int>(2 * hl / cell) + 1};
+  const double lo[3] = {-rd, -rd, -hl};
+  std::vector<int> head(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2], -1), next(n, -1);
+  auto cell_of = [&](const Vec3& x, int d) {
+    const double c[3] = {x.x, x.y, x.z};
+    return std::clamp(static_cast<int>((c[d] - lo[d]) / cell), 0, dims[d] - 1);
+  };
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return radius[a] > radius[b]; });
+  pos.assign(3 * static_cast<std::size_t>(n), 0.0);
+  double h_top = -reach + 2.5 * r_max;
+  int placed = 0;
+  for (const int i : order) {
+    const double r = radius[i];
+    bool done = false;
+    while (!done) {
+      for (int tries = 0, draws = 0; tries < kTries && draws < 1000 * kTries && !done; ++draws) {
+        const Vec3 x{rd * (2 * rng.uniform() - 1), rd * (2 * rng.uniform() - 1),
+                     hl * (2 * rng.uniform() - 1)};
+        if (-dot(x, g) > h_top || std::hypot(x.x, x.y) > rd - r - gap ||
+            std::abs(x.z) > hl - r - gap)
+          continue;
+        bool clear = true;
+        for (const PlaneDef& p : scene.planes) clear = clear && dot(x - p.point, p.normal) >= r + gap;
+        if (!clear) continue;
+        ++tries;  // a point in the region: does it keep its gap?
+        const int c[3] = {cell_of(x, 0), cell_of(x, 1), cell_of(x, 2)};
+        for (int dz = -1; dz <= 1 && clear; ++dz)
+          for (int dy = -1; dy <= 1 && clear; ++dy)
+            for (int dx = -1; dx <= 1 && clear; ++dx) {
+              const int cx = c[0] + dx, cy = c[1] + dy, cz = c[2] + dz;
+              if (cx < 0 || cy < 0 || cz < 0 || cx >= dims[0] || cy >= dims[1] || cz >= dims[2])
+                continue;
+              for (int j = head[(static_cast<std::size_t>(cz) * dims[1] + cy) * dims[0] + cx];
+                   j >= 0 && clear; j = next[j]) {
+                const Vec3 d = x - Vec3{pos[3 * j], pos[3 * j + 1], pos[3 * j + 2]};
+                const double min = r + radius[j] + gap;
+                clear = dot(d, d) >= min * min;
+              }
+            }
+        if (!clear) continue;
+        x.store(&pos[3 * static_cast<std::size_t>(i)]);
+        const std::size_t k = (static_cast<std::size_t>(c[2]) * dims[1] + c[1]) * dims[0] + c[0];
+        next[i] = head[k];
+        head[k] = i;
+        done = true;
+      }
+      if (done) break;
+      if (h_top >= reach) return placed;  // the whole drum tried
+      h_top += 0.5 * r_max;
+    }
+    ++placed;
+  }
+  return placed;
+}
 }  // namespace
 
 TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
@@ -143,8 +220,28 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
     spacing = lattice.spacing;
     if (found >= count) break;
   }
+  // Tablets of different sizes that no lattice holds: placed by their own sizes instead.
+  std::vector<double> by_size;
+  int placed_by_size = -1;
+  if (found < count && scene.drum.enabled && r_sd > 0) {
+    placed_by_size = place_by_size(scene, radius, r_max, rng, by_size);
+    if (placed_by_size == count) {
+      TabletSet t;
+      t.id.resize(count);
+      std::iota(t.id.begin(), t.id.end(), 0);
+      t.radius = radius;
+      t.pos = std::move(by_size);
+      t.vel.assign(3 * count, 0.0);
+      t.omega.assign(3 * count, 0.0);
+      return t;
+    }
+  }
   char tightest[64];
   std::snprintf(tightest, sizeof tightest, "%.3g", spacing);
+  const std::string by_size_note =
+      placed_by_size < 0 ? ""
+                         : ", and placing them by their own sizes found room for " +
+                               std::to_string(placed_by_size);
   if (found < count)
     throw InputError(
         where_given(scene, {"tablets.count", "tablets.fill"}) + "tablets: " +
@@ -152,7 +249,8 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
         (scene.drum.enabled
              ? "into the drum (" + std::to_string(found) +
                    " places inside the drum and its planes on the random fill's tightest "
-                   "lattice, " + tightest + " r_max apart); lower tablets.count or "
+                   "lattice, " + tightest + " r_max apart" + by_size_note +
+                   "); lower tablets.count or "
                    "tablets.fill, or give tablets.initial"
              : "on the tablets' side of the planes (" + std::to_string(found) +
                    " places in the fill cube above the origin that the count sizes); move the "

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "backends/backend.h"
+#include "core/error.h"
 #include "io/scene_io.h"
 #include "sim/fill.h"
 #include "sim/prepare.h"
@@ -94,6 +96,58 @@ TEST(Fill, DenseFillsTakeATighterLatticeAndKeepTheirGap) {
     EXPECT_GE(nearest[k], 2.02 * (1 - 1e-12)) << (k ? "fill 0.6" : "fill 0.3");
   }
   EXPECT_GT(nearest[0], nearest[1]);
+}
+
+// A size spread sizes the lattices by the largest tablet (mean + 2 sigma), so they hold (r_mean
+// / r_max)^3 as many: with diameter_std = 0.8 mm (20 %) no lattice holds the 911 tablets of fill
+// 0.3 (648 places on the tightest), which used to be refused. They are placed by their own sizes
+// instead (random sequential addition from the bottom up): every pair keeps a gap of at least
+// 0.02 r_max (|x_i - x_j| >= r_i + r_j + 0.02 r_max), every tablet that gap inside the drum's
+// cylinder and ends, the radii are those drawn (a spread, within +-2 sigma), the same seed gives
+// the same fill and another seed another one; and the bed settles to rest. Fill 0.6 with a
+// 10 % spread (1,822 tablets) is more than random addition holds (~1,330): refused, saying so.
+TEST(Fill, ASizeSpreadNoLatticeHoldsIsPlacedBySize) {
+  const Scene scene = load_scene(std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
+                                 {"tablets.diameter_std=0.0008", "simulation.settle=0.3"});
+  const int count = static_cast<int>(tablets_for_fill(scene));
+  ASSERT_EQ(count, 911);
+  const TabletSet t = make_random_fill(scene, count, 1);
+  ASSERT_EQ(static_cast<int>(t.radius.size()), count);
+  const double r_mean = 0.5 * scene.tablets.diameter, r_sd = 0.5 * scene.tablets.diameter_std;
+  const double r_max = *std::max_element(t.radius.begin(), t.radius.end());
+  const double r_min = *std::min_element(t.radius.begin(), t.radius.end());
+  EXPECT_LE(r_max, r_mean + 2 * r_sd);
+  EXPECT_GE(r_min, r_mean - 2 * r_sd);
+  EXPECT_GT(r_max - r_min, 2 * r_sd);
+  const double gap = 0.02 * r_max * (1 - 1e-12);
+  double worst = 1e300;
+  for (int i = 0; i < count; ++i) {
+    const Vec3 xi{t.pos[3 * i], t.pos[3 * i + 1], t.pos[3 * i + 2]};
+    EXPECT_LE(std::hypot(xi.x, xi.y) + t.radius[i] + gap, 0.5 * scene.drum.diameter) << i;
+    EXPECT_LE(std::abs(xi.z) + t.radius[i] + gap, 0.5 * scene.drum.length) << i;
+    for (int j = i + 1; j < count; ++j) {
+      const Vec3 d = Vec3{t.pos[3 * j], t.pos[3 * j + 1], t.pos[3 * j + 2]} - xi;
+      worst = std::min(worst, std::sqrt(dot(d, d)) - t.radius[i] - t.radius[j]);
+    }
+  }
+  EXPECT_GE(worst, gap);
+  const TabletSet again = make_random_fill(scene, count, 1), other = make_random_fill(scene, count, 2);
+  EXPECT_EQ(again.pos, t.pos);
+  EXPECT_NE(other.pos, t.pos);
+  const Prepared p = prepare(scene);
+  EXPECT_TRUE(p.settle.at_rest);
+  EXPECT_LT(p.settle.max_overlap_ratio, 0.5);
+
+  const Scene dense = load_scene(std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
+                                 {"tablets.diameter_std=0.0004", "tablets.fill=0.6"});
+  try {
+    make_random_fill(dense, static_cast<int>(tablets_for_fill(dense)), 1);
+    ADD_FAILURE() << "1822 tablets of a 10 % spread were placed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("placing them by their own sizes found room for"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -212,11 +212,11 @@ TEST(Study, APointTheFillCannotPlaceIsAnError) {
 [[series]]
 name = "big"
 [[series.vary]]
-key = "tablets.diameter_std"
-values = [0.0, 0.0009]
+key = "tablets.count"
+values = [911, 5000]
 )");
   const std::string e = error_of(p);
-  EXPECT_NE(e.find("series 'big' (tablets.diameter_std = 9e-04)"), std::string::npos) << e;
+  EXPECT_NE(e.find("series 'big' (tablets.count = 5000)"), std::string::npos) << e;
   EXPECT_NE(e.find("do not fit into the drum"), std::string::npos) << e;
 }
 
