@@ -52,9 +52,19 @@ CLAIMS = [
     ("σ falls as rotation speed rises", "surface_time_std_s", "speed", -1),
     ("σ falls as loading rises", "surface_time_std_s", "loading", -1),
     ("σ grows with tablet size", "surface_time_std_s", "size", +1),
-    ("T_c falls as rotation speed rises", "circulation_time_mean_s", "speed", -1),
+    # The paper shows T_c in Fig. 5 and says only that it agrees "qualitatively with experimental
+    # results"; the direction with speed is the reference notes' reading (contact-model.md).
+    ("T_c falls as rotation speed rises (reference notes; the paper gives no direction)",
+     "circulation_time_mean_s", "speed", -1),
     ("(diagnostic) debounced T_c falls as rotation speed rises",
      "circulation_time_mean_debounced_s", "speed", -1),
+    # No direction is claimed for these; shown because the two T_c definitions disagree.
+    ("(diagnostic) T_c rises with loading", "circulation_time_mean_s", "loading", +1),
+    ("(diagnostic) debounced T_c rises with loading", "circulation_time_mean_debounced_s",
+     "loading", +1),
+    ("(diagnostic) T_c grows with tablet size", "circulation_time_mean_s", "size", +1),
+    ("(diagnostic) debounced T_c grows with tablet size", "circulation_time_mean_debounced_s",
+     "size", +1),
 ]
 
 
@@ -173,20 +183,39 @@ def sequences(study, rows, backend, metric, kind):
                             if x == number(xv):
                                 seq.append((number(cv), m))
                     out.append((s["name"], factor_text(axes[0]["key"], xv), seq))
-    return [(n, h, [(x, y) for x, y in seq if not math.isnan(y)]) for n, h, seq in out]
+    # Series can share runs (the 4 mm / 911-tablet curve is in both the loading and the size
+    # series): a sequence with the same points as an earlier one is the same runs, counted once.
+    seen, unique = set(), []
+    for n, h, seq in out:
+        points = tuple((x, y) for x, y in seq if not math.isnan(y))
+        if points in seen:
+            continue
+        seen.add(points)
+        unique.append((n, h, list(points)))
+    return unique
+
+
+# A change of less than this fraction of the first value is "flat": within one run per point,
+# it cannot be told from the seed-to-seed noise (T_s of the default scene varies by 0.9 % over
+# seeds, T_c by 3 %; tests/golden/yamane1995.json).
+FLAT = 0.02
 
 
 def verdict(seqs, sign):
     # A sequence of zeros (no tablet sprayed in any of its runs) says nothing about a trend.
     usable = [q for q in seqs if len(q[2]) >= 2 and any(y != 0 for _, y in q[2])]
     if not usable:
-        return "no data", 0, 0, 0
-    right = sum(1 for _, _, q in usable if (q[-1][1] - q[0][1]) * sign > 0)
+        return "no data", 0, 0, 0, 0
+    def change(q):
+        return (q[-1][1] - q[0][1]) * sign
+    flat = sum(1 for _, _, q in usable if abs(change(q)) <= FLAT * abs(q[0][1]))
+    right = sum(1 for _, _, q in usable if change(q) > FLAT * abs(q[0][1]))
     mono = sum(1 for _, _, q in usable
-               if all((b[1] - a[1]) * sign > 0 for a, b in zip(q, q[1:])))
+               if change(q) > FLAT * abs(q[0][1])
+               and all((b[1] - a[1]) * sign > 0 for a, b in zip(q, q[1:])))
     n = len(usable)
     word = "holds" if right == n else "partly" if 2 * right > n else "does not hold"
-    return word, right, mono, n
+    return word, right, mono, flat, n
 
 
 def describe(seq, metric):
@@ -201,18 +230,22 @@ def write_trends(sweep, study, rows):
     lines = [f"# Trend claims of the paper against `{study['name']}`", "",
              f"Seeds: {', '.join(map(str, study['seeds']))}. A claim *holds* when every "
              "sequence (the factor varied, the other held fixed) changes in the claimed "
-             "direction from its first to its last value; *partly* when more than half do. "
-             "*monotone* counts sequences where every step goes that way.", ""]
+             f"direction from its first to its last value by more than {100 * FLAT:.0f} % of "
+             "the first (a smaller change is *flat*: one run per point cannot tell it from "
+             "the seeds' noise); *partly* when more than half do. *monotone* counts those "
+             "where every step goes that way. Sequences shared by two series (the same runs) "
+             "count once.", ""]
     for b in backends_of(study, rows):
         lines += [f"## {b}", "", "| claim | verdict | sequences | first → last value, by sequence |",
                   "|---|---|---|---|"]
         for text, metric, kind, sign in CLAIMS:
             seqs = sequences(study, rows, b, metric, kind)
-            word, right, mono, n = verdict(seqs, sign)
+            word, right, mono, flat, n = verdict(seqs, sign)
             detail = "<br>".join(
                 f"{name}{' ' + held if held else ''}: {describe(q, metric)}"
                 for name, held, q in seqs if len(q) >= 2)
-            count = f"{right}/{n} in direction, {mono}/{n} monotone" if n else "–"
+            count = (f"{right}/{n} in direction, {mono}/{n} monotone"
+                     + (f", {flat}/{n} flat" if flat else "")) if n else "–"
             lines.append(f"| {text} | **{word}** | {count} | {detail or '–'} |")
         lines.append("")
     with open(os.path.join(sweep, "trends.md"), "w") as f:

@@ -197,10 +197,16 @@ Command add_analyze_command(CLI::App& app) {
           const double interval = summary["analysis_sample_interval_s"].is_number()
                                       ? summary["analysis_sample_interval_s"].get<double>()
                                       : 0.0;
+          // Coarse frames miss short passes and merge others: T_s and sigma hardly move, the
+          // literal T_c grows (default scene, 2026-12-17: +16 % at 10 ms, +106 % at 50 ms).
           if (interval > 1.5 * scene.output.sample_interval)
             std::fprintf(stderr,
-                         "drumsim: note: frames are %.3g s apart, coarser than "
-                         "output.sample_interval = %.3g s; short passes are missed\n",
+                         "drumsim: warning: frames are %.3g s apart, coarser than "
+                         "output.sample_interval = %.3g s: short passes are missed, so the "
+                         "circulation time comes out too long (about +16 %% at 10 ms, +100 %% at "
+                         "50 ms on the default scene; T_s and its sigma within ~2 %%). For T_c, "
+                         "analyse during the run or write the trajectory every <= 4 ms "
+                         "(docs/analysis.md)\n",
                          interval, scene.output.sample_interval);
           std::fprintf(stderr,
                        "drumsim: analysed %d frames of %d tablets (%d from analysis.start = %g s, "

@@ -129,6 +129,21 @@ void check_offline_equals_online(const fs::path& dir) {
   const nlohmann::json resolved = load_json(again / "summary.json");
   EXPECT_EQ(resolved["scene"], on["scene"]);
   EXPECT_EQ(resolved["surface_time_std_s"], on["surface_time_std_s"]);
+  // Frames coarser than the scene's sample interval (10 ms against 2 ms): a warning that T_c
+  // comes out too long; at the run's own interval, none.
+  std::string err;
+  run(kBinary + " analyze " + (dir / "run/trajectory.csv").string() + " --scene " + kScene +
+          kSets + " --set output.sample_interval=0.002 --out " + (dir / "coarse").string(),
+      dir / "coarse.err", &err);
+  EXPECT_NE(err.find("drumsim: warning: frames are 0.01 s apart, coarser than "
+                     "output.sample_interval = 0.002 s: short passes are missed, so the "
+                     "circulation time comes out too long"),
+            std::string::npos)
+      << err;
+  run(kBinary + " analyze " + (dir / "run/trajectory.csv").string() + " --scene " + kScene +
+          kSets + " --out " + (dir / "fine").string(),
+      dir / "fine.err", &err);
+  EXPECT_EQ(err.find("warning: frames are"), std::string::npos) << err;
 }
 
 void check_dump_equals_online(const fs::path& dir) {
