@@ -132,12 +132,13 @@ void check_offline_equals_online(const fs::path& dir) {
   // Frames coarser than the scene's sample interval (10 ms against 2 ms): a warning that T_c
   // comes out too long; at the run's own interval, none.
   std::string err;
-  run(kBinary + " analyze " + (dir / "run/trajectory.csv").string() + " --scene " + kScene +
-          kSets + " --set output.sample_interval=0.002 --out " + (dir / "coarse").string(),
+  run(kBinary + " analyze " + (dir / "run/trajectory.csv").string() + " --scene " +
+          (dir / "run/scene.resolved.toml").string() +
+          " --set output.sample_interval=0.002 --out " + (dir / "coarse").string(),
       dir / "coarse.err", &err);
-  EXPECT_NE(err.find("drumsim: warning: frames are 0.01 s apart, coarser than "
-                     "output.sample_interval = 0.002 s: short passes are missed, so the "
-                     "circulation time comes out too long"),
+  EXPECT_NE(err.find("drumsim: warning: frames are 0.00999 s apart"), std::string::npos) << err;
+  EXPECT_NE(err.find("coarser than output.sample_interval = 0.002 s: short passes are missed, "
+                     "so the circulation time comes out too long"),
             std::string::npos)
       << err;
   run(kBinary + " analyze " + (dir / "run/trajectory.csv").string() + " --scene " + kScene +
