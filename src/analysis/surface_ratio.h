@@ -5,8 +5,9 @@
 // Design note. The spray zone is a circular beam: a disk of radius R_s perpendicular to the
 // spray direction d, swept along d through the spray centre. Every tablet is projected onto the
 // plane perpendicular to d (O(N)); only "candidates" whose disk reaches the spray circle can
-// have alpha > 0 (about 150 of 911 in the default scene). Candidates are taken in order of depth
-// along d (nearest the nozzle first) and each one's visible area is computed exactly
+// have alpha > 0 (about 110-120 of 911 in the default scene: spray_candidates_mean in
+// summary.json). Candidates are taken in order of depth along d (nearest the nozzle first) and
+// each one's visible area is computed exactly
 // (visible_area.h) against the nearer candidates that overlap it. Only nearer tablets that are
 // themselves visible in the zone are kept as occluders: the union of all nearer disks inside the
 // zone equals the union of the visible ones (every hidden point of a nearer disk is covered by a
