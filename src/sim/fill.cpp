@@ -105,7 +105,6 @@ std::int64_t scan_sites(const Scene& scene, int count, double a, double margin, 
   return found;
 }
 
-
 // The fill for tablets of different sizes that no lattice holds (a lattice is spaced by the
 // largest tablet, so it holds (r_mean / r_max)^3 as many): random sequential addition with each
 // tablet's own radius, from the bottom up. Tablets are placed largest first, each at uniformly
@@ -182,6 +181,7 @@ int place_by_size(const Scene& scene, const std::vector<double>& radius, double 
   }
   return placed;
 }
+
 }  // namespace
 
 TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
@@ -223,26 +223,15 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
   // Tablets of different sizes that no lattice holds: placed by their own sizes instead.
   std::vector<double> by_size;
   int placed_by_size = -1;
-  if (found < count && scene.drum.enabled && r_sd > 0) {
+  if (found < count && scene.drum.enabled && r_sd > 0)
     placed_by_size = place_by_size(scene, radius, r_max, rng, by_size);
-    if (placed_by_size == count) {
-      TabletSet t;
-      t.id.resize(count);
-      std::iota(t.id.begin(), t.id.end(), 0);
-      t.radius = radius;
-      t.pos = std::move(by_size);
-      t.vel.assign(3 * count, 0.0);
-      t.omega.assign(3 * count, 0.0);
-      return t;
-    }
-  }
   char tightest[64];
   std::snprintf(tightest, sizeof tightest, "%.3g", spacing);
   const std::string by_size_note =
       placed_by_size < 0 ? ""
                          : ", and placing them by their own sizes found room for " +
                                std::to_string(placed_by_size);
-  if (found < count)
+  if (found < count && placed_by_size < count)
     throw InputError(
         where_given(scene, {"tablets.count", "tablets.fill"}) + "tablets: " +
         std::to_string(count) + " tablets do not fit " +
@@ -256,15 +245,18 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
                    " places in the fill cube above the origin that the count sizes); move the "
                    "planes or give tablets.initial"));
 
-  std::sort(sites.begin(), sites.end(), higher);
-
   TabletSet t;
   t.id.resize(count);
   std::iota(t.id.begin(), t.id.end(), 0);
   t.radius = radius;
-  t.pos.resize(3 * count);
   t.vel.assign(3 * count, 0.0);
   t.omega.assign(3 * count, 0.0);
+  if (placed_by_size == count) {
+    t.pos = std::move(by_size);
+    return t;
+  }
+  std::sort(sites.begin(), sites.end(), higher);
+  t.pos.resize(3 * count);
   for (int i = 0; i < count; ++i) {
     t.pos[3 * i] = sites[i].x + jitter * (2 * rng.uniform() - 1);
     t.pos[3 * i + 1] = sites[i].y + jitter * (2 * rng.uniform() - 1);
