@@ -44,14 +44,21 @@ double pair_restitution_at(double e, double v, double dt, double phi,
   return (sim.v(1).x - sim.v(0).x) / v;
 }
 
+// Elastic Hertz contact time of a pair (m* = m/2, R* = r/2) or of a tablet on a wall (m, r).
+double elastic_contact_time(bool wall, double e, double v) {
+  const Scene s = bare_scene(e, 0.3);
+  const double m = mass_of(s, kR);
+  const PairLaw law =
+      make_pair_law(s.tablet_material, wall ? s.wall_material : s.tablet_material, e, 0.3);
+  return wall ? hertz_contact_time(m, kR, law.e_star, v)
+              : hertz_contact_time(0.5 * m, 0.5 * kR, law.e_star, v);
+}
+
 // The same with `spc` steps per elastic Hertz contact time at v.
 double pair_restitution(double e, double v, double spc, double* contact_time = nullptr,
                         double* peak_overlap = nullptr) {
-  const Scene s = bare_scene(e, 0.3);
-  const double m = mass_of(s, kR);
-  const PairLaw law = make_pair_law(s.tablet_material, s.tablet_material, e, 0.3);
-  const double dt = hertz_contact_time(0.5 * m, 0.5 * kR, law.e_star, v) / spc;
-  return pair_restitution_at(e, v, dt, 1.0, contact_time, peak_overlap);
+  return pair_restitution_at(e, v, elastic_contact_time(false, e, v) / spc, 1.0, contact_time,
+                             peak_overlap);
 }
 
 // Tablet onto a static plane at speed v (no gravity), entry phase phi as above.
@@ -61,15 +68,6 @@ double wall_restitution_at(double e, double v, double dt, double phi) {
   Sim sim(s, tablets({{0, kR + phi * v * dt, 0}}, {{0, -v, 0}}, kR), dt);
   for (int k = 0; k < 100000 && !(sim.x(0).y > kR && sim.v(0).y > 0); ++k) sim.step();
   return sim.v(0).y / v;
-}
-
-// Elastic Hertz contact time of a pair (m* = m/2, R* = r/2) or of a tablet on a wall (m, r).
-double elastic_contact_time(bool wall, double e, double v) {
-  const Scene s = bare_scene(e, 0.3);
-  const double m = mass_of(s, kR);
-  const PairLaw law = make_pair_law(s.tablet_material, s.wall_material, e, 0.3);
-  return wall ? hertz_contact_time(m, kR, law.e_star, v)
-              : hertz_contact_time(0.5 * m, 0.5 * kR, law.e_star, v);
 }
 
 // Restitution over entry phases: a contact starts anywhere within a step, and the discrete
