@@ -525,12 +525,23 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
   // Factor values and ids: the keys whose value differs between points name them.
   for (StudyPoint& p : st.points)
     for (const std::string& key : st.factor_keys) p.factors[key] = factor_value(p.scene, key);
+  // A fill names a point only when the count does not (the paper's study varies the count, and
+  // its fills follow; a study that varies only the fill got the same id for every fill).
   std::set<std::string> ids;
+  auto differs = [&](const StudyPoint& p, const std::string& key) {
+    bool d = false;
+    for (const StudyPoint& q : st.points) d |= !same_value(q.factors.at(key), p.factors.at(key));
+    return d;
+  };
+  const bool counts_differ =
+      std::find(st.factor_keys.begin(), st.factor_keys.end(), "tablets.count") !=
+          st.factor_keys.end() &&
+      std::any_of(st.points.begin(), st.points.end(),
+                  [&](const StudyPoint& p) { return differs(p, "tablets.count"); });
   for (StudyPoint& p : st.points) {
     for (const std::string& key : st.factor_keys) {
-      bool differs = false;
-      for (const StudyPoint& q : st.points) differs |= !same_value(q.factors.at(key), p.factors.at(key));
-      if (differs && key != "tablets.fill" && !p.factors[key].empty())
+      if (key == "tablets.fill" && counts_differ) continue;
+      if (differs(p, key) && !p.factors[key].empty())
         p.id += (p.id.empty() ? "" : "-") + id_part(key, p.factors[key]);
     }
     if (p.id.empty()) p.id = "base";

@@ -1,6 +1,8 @@
 // Study files: how the grid expands, and errors that name file:line and key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <array>
 #include <filesystem>
 #include <fstream>
@@ -99,6 +101,28 @@ values = [0.30, 0.20]
   EXPECT_EQ(s.points[0].series, (std::vector<std::string>{"a", "b"}));
   EXPECT_EQ(s.points[1].scene.tablets.count, 607);
   EXPECT_EQ(factor_value(s.points[1].scene, "tablets.fill"), "0.2");
+}
+
+// A study that varies the fill but not the count: the fill names the cases (every fill got the
+// id 'base', and a grid over speed and fill 'rpm30' twice: refused as two scenes with one id;
+// 2026-12-17 walkthrough). With a count factor the fill stays out of the ids, as above.
+TEST(Study, AFillOnlyStudyNamesItsCasesByTheFill) {
+  const std::string p = write_study("fillgrid", R"(
+[[series]]
+name = "grid"
+[[series.vary]]
+key = "drum.rpm"
+values = [30.0, 60.0]
+[[series.vary]]
+key = "tablets.fill"
+values = [0.15, 0.3]
+)");
+  const Study s = load_study(p);
+  std::vector<std::string> ids;
+  for (const StudyPoint& q : s.points) ids.push_back(q.id);
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(ids, (std::vector<std::string>{"rpm30-fill0.15", "rpm30-fill0.3", "rpm60-fill0.15",
+                                           "rpm60-fill0.3"}));
 }
 
 TEST(Study, BackendsAndSeedsMultiplyAndCanBeOverridden) {
