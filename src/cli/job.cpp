@@ -121,11 +121,14 @@ Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,
   if (show) std::fprintf(stderr, "\n");
   if (!quiet) {
     std::fprintf(stderr, "drumsim: %d tablets, %s\n", p.model.n, p.timestep.describe().c_str());
-    if (p.settle.performed)
-      std::fprintf(stderr,
-                   "drumsim: settled in %.2f s (%s, fastest %.4f m/s); settled bulk fill %.3f\n",
+    if (p.settle.performed) {
+      char fill[64] = "";
+      if (std::isfinite(p.settle.fill_fraction))
+        std::snprintf(fill, sizeof fill, "; settled bulk fill %.3f", p.settle.fill_fraction);
+      std::fprintf(stderr, "drumsim: settled in %.2f s (%s, fastest %.4f m/s)%s\n",
                    p.settle.time, p.settle.at_rest ? "at rest" : "NOT at rest: time limit",
-                   p.settle.max_speed, p.settle.fill_fraction);
+                   p.settle.max_speed, fill);
+    }
   }
   return p;
 }

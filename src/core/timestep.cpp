@@ -39,7 +39,7 @@ double reference_impact_speed(const Scene& scene, double max_initial_speed) {
   double v = 0.5;
   if (scene.drum.enabled) {
     v = std::sqrt(2.0 * g * scene.drum.diameter);
-    v = std::max(v, scene.drum.rpm * 2 * std::numbers::pi / 60.0 * 0.5 * scene.drum.diameter);
+    v = std::max(v, std::abs(scene.drum.rpm) * 2 * std::numbers::pi / 60.0 * 0.5 * scene.drum.diameter);
   }
   return std::max(v, 2.0 * max_initial_speed);
 }

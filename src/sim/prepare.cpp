@@ -1,6 +1,7 @@
 #include "sim/prepare.h"
 
 #include <algorithm>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -18,17 +19,21 @@
 namespace drumsim {
 
 double bed_fill_fraction(const Model& model, const State& s) {
-  if (!model.drum_enabled || s.n == 0) return 0;
+  // Heights along gravity's component across the drum's axis (z); a bed needs one.
+  const double gx = model.gravity.x, gy = model.gravity.y, g_across = std::hypot(gx, gy);
+  if (!model.drum_enabled || s.n == 0 || !(g_across > 1e-6 * norm(model.gravity)))
+    return std::numeric_limits<double>::quiet_NaN();
+  const double down[2] = {gx / g_across, gy / g_across}, across[2] = {-down[1], down[0]};
   const double rd = model.drum_radius;
   // Column tops across the central 80 % of the chord, in columns one diameter wide.
   const double width = 2 * model.r_max;
   const int cols = std::max(1, static_cast<int>(1.6 * rd / width));
   std::vector<double> top(cols, -1e300);
   for (int i = 0; i < s.n; ++i) {
-    const double x = s.pos[3 * i];
-    const int c = static_cast<int>((x + 0.8 * rd) / width);
+    const double x = s.pos[3 * i], y = s.pos[3 * i + 1];
+    const int c = static_cast<int>((x * across[0] + y * across[1] + 0.8 * rd) / width);
     if (c < 0 || c >= cols) continue;
-    top[c] = std::max(top[c], s.pos[3 * i + 1] + model.radius[i]);
+    top[c] = std::max(top[c], -(x * down[0] + y * down[1]) + model.radius[i]);
   }
   std::vector<double> tops;
   for (double t : top)
@@ -36,7 +41,7 @@ double bed_fill_fraction(const Model& model, const State& s) {
   if (tops.empty()) return 0;
   std::nth_element(tops.begin(), tops.begin() + tops.size() / 2, tops.end());
   const double h = std::clamp(tops[tops.size() / 2], -rd, rd);
-  // Circular segment below y = h: area = R^2 acos(-h/R) + h sqrt(R^2 - h^2).
+  // Circular segment below height h: area = R^2 acos(-h/R) + h sqrt(R^2 - h^2).
   const double area = rd * rd * std::acos(-h / rd) + h * std::sqrt(rd * rd - h * h);
   return area / (std::numbers::pi * rd * rd);
 }

@@ -17,7 +17,7 @@ struct SettleReport {
   double time = 0;            // settling time simulated [s]
   bool at_rest = false;       // fastest tablet below kRestSpeed at the end
   double max_speed = 0;       // fastest tablet at the end [m/s]
-  double fill_fraction = 0;   // settled bulk bed volume / drum volume
+  double fill_fraction = 0;   // settled bulk bed volume / drum volume (NaN: no bed surface)
   double max_overlap_ratio = 0;
   double wall_s = 0;
 };
@@ -36,6 +36,8 @@ struct Prepared {
 
 // Bulk fill of a bed at rest: the free-surface height (median over columns of the highest tablet
 // tops, central 80 % of the chord) turned into the segment area below it x length / V_drum.
+// Heights run against gravity's component across the drum's axis; NaN (null in summary.json)
+// without a drum, or with gravity along the axis, where a bed has no such surface.
 double bed_fill_fraction(const Model& model, const State& state);
 
 // Progress callback while settling: (simulated settle time, fastest speed).

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "core/model.h"
 #include "core/scene.h"
@@ -58,6 +59,20 @@ TEST(MaterialLaws, HertzContactTimeAtThePapersSpeed) {
     EXPECT_GT(tc, 1.7e-3 * 0.95) << d;
     EXPECT_LT(tc, 3.4e-3 * 1.05) << d;
   }
+}
+
+// The reference impact speed counts the drum wall's speed Omega R_d whichever way it turns: at
+// -1000 rpm it is 3.14 m/s, as at +1000 (it fell back to free fall, 1.08 m/s, and the automatic
+// step was 24 % longer for the reversed drum; 2026-12-17 walkthrough).
+TEST(TimeStep, AReversedDrumNeedsTheSameStep) {
+  Scene forward, reverse;
+  forward.drum.rpm = 1000;
+  reverse.drum.rpm = -1000;
+  const double wall = 1000 * 2 * std::numbers::pi / 60 * 0.5 * forward.drum.diameter;
+  EXPECT_NEAR(reference_impact_speed(forward, 0), wall, 1e-12);
+  EXPECT_EQ(reference_impact_speed(reverse, 0), reference_impact_speed(forward, 0));
+  const std::vector<double> radius(10, 0.002);
+  EXPECT_EQ(resolve_time_step(reverse, radius, 0).dt, resolve_time_step(forward, radius, 0).dt);
 }
 
 }  // namespace

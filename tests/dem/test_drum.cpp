@@ -98,6 +98,33 @@ TEST(Fill, DenseFillsTakeATighterLatticeAndKeepTheirGap) {
   EXPECT_GT(nearest[0], nearest[1]);
 }
 
+// The settled fill follows gravity: the same bed turned by 90 degrees about the drum's axis with
+// gravity turned alike (along -x instead of -y) has the same fill fraction (it read 0.93 with
+// gravity along -x, as if the bed filled the drum; 2026-12-17 walkthrough). With gravity along
+// the axis, or without a drum, there is no bed surface: NaN (null in summary.json).
+TEST(Fill, TheSettledFillFractionFollowsGravity) {
+  Scene scene = load_scene(std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml");
+  const int count = static_cast<int>(tablets_for_fill(scene));
+  const TabletSet t = make_random_fill(scene, count, 1);
+  const Model down_y = compile_model(scene, t.radius, 1e-4);
+  const double along_y = bed_fill_fraction(down_y, make_state(t));
+  EXPECT_GT(along_y, 0.3);  // the fill's lattice, looser than the settled bed (0.36)
+  EXPECT_LT(along_y, 0.8);
+  TabletSet turned = t;  // (x, y) -> (y, -x): the bed's bottom (-y) goes to -x
+  for (int i = 0; i < count; ++i) {
+    turned.pos[3 * i] = t.pos[3 * i + 1];
+    turned.pos[3 * i + 1] = -t.pos[3 * i];
+  }
+  scene.world.gravity = {-9.81, 0, 0};
+  EXPECT_NEAR(bed_fill_fraction(compile_model(scene, t.radius, 1e-4), make_state(turned)), along_y,
+              1e-12);
+  scene.world.gravity = {0, 0, -9.81};
+  EXPECT_TRUE(std::isnan(bed_fill_fraction(compile_model(scene, t.radius, 1e-4), make_state(t))));
+  scene.world.gravity = {0, -9.81, 0};
+  scene.drum.enabled = false;
+  EXPECT_TRUE(std::isnan(bed_fill_fraction(compile_model(scene, t.radius, 1e-4), make_state(t))));
+}
+
 // A size spread sizes the lattices by the largest tablet (mean + 2 sigma), so they hold (r_mean
 // / r_max)^3 as many: with diameter_std = 0.8 mm (20 %) no lattice holds the 911 tablets of fill
 // 0.3 (648 places on the tightest), which used to be refused. They are placed by their own sizes
