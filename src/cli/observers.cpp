@@ -37,6 +37,7 @@ class TrajectoryObserver final : public RunObserver {
   }
   void suspend() override { file_->keep_temporary(); }
   double interval() const override { return interval_; }
+  bool samples_the_end() const override { return true; }
   void on_sample(const Model& m, const State& s) override {
     write_trajectory_frame(*file_, view_of(m, s), precision_);
     ++frames_;
@@ -67,6 +68,7 @@ class AnalysisObserver final : public RunObserver {
   void save(BlobWriter& w) override { engine_.save(w); }
   void load(BlobReader& r) override { engine_.load(r); }
   double interval() const override { return interval_; }
+  bool samples_the_end() const override { return true; }  // the window is [0, T0]
   void on_start(const Model&, const State&) override { cpu_start_ = std::clock(); }
   void on_sample(const Model& m, const State& s) override { engine_.add_frame(view_of(m, s)); }
   void on_finish(const Model&, const State&, const std::string& dir,

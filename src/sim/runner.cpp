@@ -48,7 +48,9 @@ RunStats run_rotation(const Model& model, State& state, Backend& backend, double
     backend.step(model, state, static_cast<int>(next - done));
     const std::int64_t now_done = state.step;
     for (std::size_t k = 0; k < observers.size(); ++k)
-      if (every[k] && now_done % every[k] == 0) observers[k]->on_sample(model, state);
+      if (every[k] && (now_done % every[k] == 0 ||
+                       (now_done == total && observers[k]->samples_the_end())))
+        observers[k]->on_sample(model, state);
 
     const auto now = clock::now();
     if (show && (now - last_print > std::chrono::milliseconds(500) || now_done == total)) {

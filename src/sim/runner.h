@@ -21,6 +21,9 @@ class RunObserver {
   virtual ~RunObserver() = default;
   // Interval between calls of on_sample [s]; <= 0 means never (only start/finish).
   virtual double interval() const = 0;
+  // Whether on_sample also sees the run's last state when the interval does not divide the
+  // run (so a trajectory and the analysis end at T0, not up to an interval before it).
+  virtual bool samples_the_end() const { return false; }
   virtual void on_start(const Model&, const State&) {}
   virtual void on_sample(const Model& model, const State& state) = 0;
   // Called once after the last step; writes the observer's files into `dir` and adds its

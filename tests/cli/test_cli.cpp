@@ -266,7 +266,7 @@ TEST(Cli, ARunThatSpraysNoTabletSaysWhy) {
       << beyond.output;
   const Result few = drumsim(run + (d / "few").string() + " --set tablets.count=40");
   EXPECT_EQ(few.code, 0) << few.output;
-  EXPECT_NE(few.output.find("warning: no spray zone in any of the 51 samples"),
+  EXPECT_NE(few.output.find("warning: no spray zone in any of the 52 samples"),
             std::string::npos)
       << few.output;
   // analyze of the same run says so too (it was silent); the trajectory's frames are coarser.

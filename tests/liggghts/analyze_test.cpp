@@ -46,14 +46,14 @@ TEST(LiggghtsAnalyze, StatisticsFromTheDumpsEqualTheRunsOwn) {
   const double dt = on["dt_s"];
 
   // One multi-frame dump, as `cat post/dump.*.liggghts` makes it, of the frames the analysis
-  // sampled (every sample_interval; the extra last frame of a run whose length is not a
-  // multiple is not a sample).
-  const long long every = std::llround(0.01 / dt);
+  // sampled (every sample_interval, and the run's last step, which the analysis samples too
+  // when the interval does not divide the run).
+  const long long every = std::llround(0.01 / dt), last = on["steps"].get<long long>();
   std::map<long long, fs::path> frames;
   for (const auto& e : fs::directory_iterator(run / "liggghts" / "post")) {
     const std::string name = e.path().filename().string();  // dump.<step>.liggghts
     const long long step = std::stoll(name.substr(5, name.size() - 5 - 9));
-    if (step % every == 0) frames[step] = e.path();
+    if (step % every == 0 || step == last) frames[step] = e.path();
   }
   ASSERT_EQ(static_cast<long long>(frames.size()), on["analysis_samples"].get<long long>());
   const fs::path dump = dir.path / "dump.liggghts";
