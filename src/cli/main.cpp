@@ -36,23 +36,27 @@ int main(int argc, char** argv) {
       return kExitBadInput;
     }
   }
+  // Output to a full disk or a closed pipe (schema > /dev/full, --version > /dev/full) used to
+  // exit 0.
+  auto output_failed = [] {
+    errno = 0;
+    if (std::fflush(stdout) == 0 && !std::ferror(stdout)) return false;
+    std::fprintf(stderr, "drumsim: error: cannot write the output: %s\n",
+                 errno ? std::strerror(errno) : "write error");
+    return true;
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
+    const int code = app.exit(e);  // --help and --version print here, with code 0
+    if (output_failed()) return kExitRuntime;
     return code == 0 ? 0 : kExitBadInput;
   }
   for (auto& [sub, action] : commands) {
     if (!sub->parsed()) continue;
     try {
       const int code = action();
-      // Output to a full disk or a closed pipe (schema > /dev/full) used to exit 0.
-      errno = 0;
-      if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
-        std::fprintf(stderr, "drumsim: error: cannot write the output: %s\n",
-                     errno ? std::strerror(errno) : "write error");
-        return kExitRuntime;
-      }
+      if (output_failed()) return kExitRuntime;
       return code;
     } catch (const InputError& e) {
       std::fprintf(stderr, "\ndrumsim: error: %s\n", e.what());

@@ -504,6 +504,14 @@ void validate(Scene& s, const TomlReader& r) {
     const double len = norm(s.spray.direction);
     if (!(len > 0)) fail("spray.direction", "must be non-zero");
     s.spray.direction = s.spray.direction / len;
+    // The nozzle sprays down onto the bed: a beam level with or against gravity reaches the
+    // tablets from below or from the side, through the bed (it gave plausible statistics for a
+    // beam sprayed upwards; 2026-12-17 walkthrough).
+    if (norm(s.world.gravity) > 0 && !(dot(s.spray.direction, normalized(s.world.gravity)) > 0))
+      fail("spray.direction",
+           "must point downwards (a positive component along world.gravity), from the nozzle "
+           "onto the bed; this one is level or points upwards and would spray the bed from "
+           "below");
   }
   // A beam given as a point and a fixed direction that passes wide of the drum would leave
   // every tablet unsprayed (a "surface-normal" direction moves with the bed: checked at the

@@ -425,10 +425,13 @@ TEST(Cli, ARunIntoAnEarlierRunsDirectoryRemovesItsOutputs) {
 TEST(Cli, AnUnwritableStandardOutputIsAnError) {
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
   const fs::path err = scratch("full") / "err";
-  const int status = std::system(
-      (std::string(DRUMSIM_BINARY) + " schema > /dev/full 2> " + err.string()).c_str());
-  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1);
-  EXPECT_NE(read_text(err).find("cannot write the output"), std::string::npos) << read_text(err);
+  for (const char* args : {" schema", " --version", " --help"}) {  // --version, --help: exit 0
+    const int status = std::system(
+        (std::string(DRUMSIM_BINARY) + args + " > /dev/full 2> " + err.string()).c_str());
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 1) << args;
+    EXPECT_NE(read_text(err).find("cannot write the output"), std::string::npos)
+        << args << ": " << read_text(err);
+  }
 }
 
 // The LIGGGHTS deck dumps at the greatest common divisor of the outputs' intervals in steps;

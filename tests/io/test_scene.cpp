@@ -184,10 +184,19 @@ TEST(Scene, SprayBeamThatMissesTheDrumIsAnError) {
   const std::string far = error_of("[spray]\ncenter = [0.2, 0.0, 0.0]\ndirection = [0, -1, 0]\n");
   EXPECT_NE(far.find("bad.toml:2: key 'spray.center'"), std::string::npos) << far;
   EXPECT_NE(far.find("passes 0.17 m from the drum"), std::string::npos) << far;
-  // Past an end wall along the axis direction: 0.05 - 0.03 = 0.02 m, wider than 0.008.
-  EXPECT_NE(error_of("[spray]\ncenter = [0.0, 0.05, 0.0]\ndirection = [0, 0, 1]\n")
+  // Down past an end wall: 0.05 - 0.03 = 0.02 m, wider than 0.008.
+  EXPECT_NE(error_of("[spray]\ncenter = [0.0, 0.05, 0.05]\ndirection = [0, -1, 0]\n")
                 .find("passes 0.02 m"),
             std::string::npos);
+  // A beam level with gravity (along the axis) or against it sprays the bed from the side or
+  // from below: refused, naming the direction (it gave plausible statistics).
+  for (const char* dir : {"[0, 0, 1]", "[0, 1, 0]", "[1, 0.2, 0]"}) {
+    const std::string e =
+        error_of(std::string("[spray]\ncenter = [0.0, 0.0, 0.0]\ndirection = ") + dir + "\n");
+    EXPECT_NE(e.find("bad.toml:3: key 'spray.direction': must point downwards"),
+              std::string::npos)
+        << dir << ": " << e;
+  }
   // "vertical" (along gravity) from beside the drum.
   EXPECT_NE(error_of("[spray]\ncenter = [0.05, 0.1, 0.0]\ndirection = \"vertical\"\n")
                 .find("spray.center"),
