@@ -86,8 +86,9 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
   v.begin_table("tablets", "The tablets (spheres).");
   v.number("diameter", s.tablets.diameter, Range::positive(), "m", "Mean diameter.");
   v.number("diameter_std", s.tablets.diameter_std, Range::non_negative(), "m",
-           "Standard deviation of a normal size distribution (truncated at +-2 sigma, and at "
-           "0.5x..1.5x the mean); 0 = one size.");
+           "Standard deviation of a normal size distribution, truncated at +-2 sigma; at most "
+           "0.25 x tablets.diameter; 0 = one size. Sizes no lattice of the random fill holds "
+           "are placed by their own sizes (docs/dem.md).");
   const bool from_csv = !s.tablets.initial.empty();
   v.set_active(!from_csv && s.tablets.count > 0);
   v.integer("count", s.tablets.count, Range::between(0, 5e6),
@@ -143,7 +144,8 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
   v.vec3_or_choice("direction", s.spray.direction, as_int(s.spray.direction_mode),
                    {"surface-normal", "vertical"}, 2, "-",
                    "Spray direction (towards the bed): \"surface-normal\" (inward normal of the "
-                   "fitted surface), \"vertical\" (along gravity), or a vector.");
+                   "fitted surface), \"vertical\" (along gravity), or a vector (which must "
+                   "point downwards: a positive component along world.gravity).");
   v.number("smoothing", s.spray.smoothing, Range::non_negative(), "s",
            "Time constant of the running average of the surface fit that places a \"surface\" "
            "zone and a \"surface-normal\" direction (0 = each frame's own fit).");
