@@ -488,8 +488,16 @@ void validate(Scene& s, const TomlReader& r) {
          "needs tablets.initial (the springs are of that file's tablets)");
   if (!s.tablets.initial.empty() && (r.present("tablets.count") || r.present("tablets.fill")))
     fail("tablets.initial", "tablets.initial replaces count/fill; remove those keys");
-  if (!s.drum.enabled && s.tablets.count == 0 && s.tablets.initial.empty())
-    fail("tablets.count", "without a drum, give tablets.count or tablets.initial");
+  // (named no line, and a key not in the file, when the fill was given; 2026-12-17 walkthrough)
+  if (!s.drum.enabled && s.tablets.count == 0 && s.tablets.initial.empty()) {
+    if (r.present("tablets.fill"))
+      fail("tablets.fill",
+           "a fill is a fraction of the drum's volume, and drum.enabled = false: give "
+           "tablets.count or tablets.initial instead");
+    fail("drum.enabled",
+         "without a drum the number of tablets does not follow from a fill: give tablets.count "
+         "or tablets.initial");
+  }
   if (s.tablets.diameter_std > 0.25 * s.tablets.diameter)
     fail("tablets.diameter_std", "must be <= 0.25 x tablets.diameter");
   for (std::size_t k = 0; k < s.planes.size(); ++k) {

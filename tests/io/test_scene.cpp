@@ -177,6 +177,18 @@ TEST(Scene, CrossKeyRulesAreChecked) {
             std::string::npos);
 }
 
+// Without a drum a fill cannot size the bed: the error names the fill's line when one was given
+// (it named tablets.count, a key not in the file, and no line), else drum.enabled's.
+TEST(Scene, AFillWithoutADrumNamesItsLine) {
+  EXPECT_NE(error_of("[drum]\nenabled = false\n[tablets]\nfill = 0.3\n")
+                .find("bad.toml:4: key 'tablets.fill': a fill is a fraction of the drum's volume"),
+            std::string::npos);
+  EXPECT_NE(error_of("[drum]\nenabled = false\n")
+                .find("bad.toml:2: key 'drum.enabled': without a drum the number of tablets"),
+            std::string::npos);
+  EXPECT_EQ(error_of("[drum]\nenabled = false\n[tablets]\ncount = 10\n"), "(no error)");
+}
+
 // A spray beam given as a point and a direction must come within its radius of the drum
 // (distance from the line x = (0.2, y, 0) to the drum of radius 0.03: 0.17 m); one through the
 // drum, or grazing it within its radius, is fine; a "surface-normal" direction is not checked.
