@@ -38,11 +38,14 @@ const char* direction_mode(const SprayDef& s) {
 void write_tablets(const CoatingAnalysis& a, const std::string& path) {
   AtomicFile f(path);
   f.write(
-      "id,surface_time_s,events,mean_circulation_s,events_debounced,"
+      "id,radius_m,surface_time_s,events,mean_circulation_s,events_debounced,"
       "mean_circulation_debounced_s,first_event_s,z_start_m,z_mean_m,z_end_m\n");
   const EventCounter& e = a.events();
+  const std::vector<double>& radius = a.radii();
   for (int i = 0; i < e.n(); ++i)
-    f.write(std::to_string(a.ids()[i]) + "," + field(e.surface_time()[i]) + "," +
+    f.write(std::to_string(a.ids()[i]) + "," +
+            field(i < static_cast<int>(radius.size()) ? radius[i] : NAN) + "," +
+            field(e.surface_time()[i]) + "," +
             std::to_string(e.events()[i]) + "," + field(e.mean_circulation(i, false)) + "," +
             std::to_string(e.events_debounced()[i]) + "," + field(e.mean_circulation(i, true)) +
             "," + tfield(e.first_event(i)) + "," + field(a.z_start(i)) + "," + field(a.z_mean(i)) +
@@ -159,6 +162,16 @@ void add_analysis_summary(const CoatingAnalysis& a, const CoatingReport& r, nloh
                          {"zone_fraction_of_length", num(r.zone_fraction_of_length)},
                          {"axial_displacement_rms_m", num(r.axial_displacement_rms_m)},
                          {"bins_by_mean_z", bins}};
+
+  // The tablets analysed (the scene's tablets.diameter is the key's value; these are the
+  // tablets that ran, also from tablets.initial or a size distribution): mean and population
+  // standard deviation of their diameters.
+  double sum = 0, sum2 = 0;
+  for (double x : a.radii()) sum += 2 * x;
+  const double n = static_cast<double>(a.radii().size());
+  for (double x : a.radii()) sum2 += (2 * x - sum / n) * (2 * x - sum / n);
+  j["tablet_diameter_mean_m"] = n > 0 ? num(sum / n) : nullptr;
+  j["tablet_diameter_std_m"] = n > 0 ? num(std::sqrt(sum2 / n)) : nullptr;
 
   // Cost.
   j["analysis_wall_s"] = r.wall_s;

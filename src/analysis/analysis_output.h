@@ -1,6 +1,6 @@
 // Files and summary fields of the coating analysis, shared by `drumsim run` (online) and
 // `drumsim analyze` (offline), so both write identical bytes for identical results.
-//   tablets.csv      id,surface_time_s,events,mean_circulation_s,events_debounced,
+//   tablets.csv      id,radius_m,surface_time_s,events,mean_circulation_s,events_debounced,
 //                    mean_circulation_debounced_s,first_event_s,z_start_m,z_mean_m,z_end_m
 //   alpha_trace.csv  t,id,alpha for analysis.alpha_trace_ids (the paper's Fig. 3)
 //   repose.csv       t,angle_deg (profile line fit), diagnostics, where the spray zone sat

@@ -48,6 +48,8 @@ double thread_cpu_seconds() {
 }
 
 void CoatingAnalysis::add_frame(const FrameView& f) {
+  if (f.radius && radius_.size() != static_cast<std::size_t>(f.n))
+    radius_.assign(f.radius, f.radius + f.n);
   const auto t0 = std::chrono::steady_clock::now();
   const double cpu0 = thread_cpu_seconds();
   const double t = canonical_time(f.t);

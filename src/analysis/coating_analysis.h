@@ -92,6 +92,7 @@ class CoatingAnalysis {
   }
   const SprayZone& spray_zone() const { return zone_; }  // zone of the latest frame
   const std::vector<int>& ids() const { return ids_; }
+  const std::vector<double>& radii() const { return radius_; }  // of the latest frame [m] (n)
   int samples() const { return static_cast<int>(surface_.size()); }
   double latest_time() const { return t_prev_; }
 
@@ -126,6 +127,7 @@ class CoatingAnalysis {
   EventCounter events_;
 
   std::vector<int> ids_;
+  std::vector<double> radius_;  // (n) [m]: from the frames (not checkpointed: every frame has it)
   std::vector<int> trace_index_;  // tablet indices of analysis.alpha_trace_ids
   std::vector<int> missing_trace_ids_;
   std::vector<double> alpha_;

@@ -89,6 +89,12 @@ void check_run_statistics(const fs::path& dir) {
     return std::count(t.begin(), t.end(), '\n');
   };
   EXPECT_EQ(lines(dir / "run/tablets.csv"), n + 1);
+  // The tablets that ran: 4 mm, one size, per tablet and in the summary.
+  const std::string tablets = read_text(dir / "run/tablets.csv");
+  EXPECT_EQ(tablets.rfind("id,radius_m,surface_time_s,", 0), 0u);
+  EXPECT_EQ(tablets.substr(tablets.find('\n') + 1, 8), "0,0.002,");
+  EXPECT_DOUBLE_EQ(s["tablet_diameter_mean_m"].get<double>(), 0.004);
+  EXPECT_NEAR(s["tablet_diameter_std_m"].get<double>(), 0.0, 1e-15);
   const int samples = s["analysis_samples"];
   EXPECT_EQ(lines(dir / "run/repose.csv"), samples + 1);
   EXPECT_EQ(lines(dir / "run/cov.csv"), samples + 1);
