@@ -39,14 +39,14 @@ void list_runs(const Study& study, std::vector<int> selected, const std::string&
   std::stable_sort(selected.begin(), selected.end(),
                    [&](int a, int b) { return scheduled_before(study.runs[a], study.runs[b]); });
   double total = 0;
+  int stale = 0;
   std::printf("%-36s %-9s %5s %8s %9s %10s  %s\n", "case", "backend", "seed", "tablets",
               "steps", "work [Gps]", "state");
   for (int k : selected) {
     const StudyRun& r = study.runs[k];
     const std::string dir = out + "/" + r.dir;
-    const char* state = std::filesystem::exists(dir + "/summary.json")    ? "done"
-                        : std::filesystem::exists(dir + "/checkpoint.bin") ? "checkpointed"
-                                                                            : "to do";
+    const char* state = run_dir_state(r, dir);
+    stale += std::string_view(state) == "done, but not this run";
     std::printf("%-36s %-9s %5llu %8d %9.0f %10.3f  %s\n", study.points[r.point].id.c_str(),
                 r.backend.c_str(), static_cast<unsigned long long>(r.seed),
                 r.scene.tablets.count, r.cost / r.scene.tablets.count, r.cost * 1e-9, state);
@@ -54,6 +54,10 @@ void list_runs(const Study& study, std::vector<int> selected, const std::string&
   }
   std::printf("%zu runs, %.2f G particle-steps of rotation in all\n", selected.size(),
               total * 1e-9);
+  if (stale)  // (they showed as done, and the sweep then refused them)
+    std::printf("%d run director%s in %s hold%s another scene or backend than the study now asks "
+                "for: the sweep refuses them; use a new --out or delete them\n",
+                stale, stale == 1 ? "y" : "ies", out.c_str(), stale == 1 ? "s" : "");
   const bool bullet = std::any_of(selected.begin(), selected.end(),
                                   [&](int k) { return study.runs[k].backend == "bullet"; });
   if (bullet)  // (its rows showed the DEM's steps as if they were Bullet's own)

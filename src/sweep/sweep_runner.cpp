@@ -60,6 +60,12 @@ struct Found {
   std::string note;  // why a checkpoint was not used
 };
 
+// Whether a finished run's directory (its summary read) holds `run`: same scene, same backend.
+bool same_run(const StudyRun& run, const std::string& dir, const nlohmann::json& summary) {
+  const Scene done = load_scene(dir + "/scene.resolved.toml");
+  return fingerprint(done) == fingerprint(run.scene) && summary.value("backend", "") == run.backend;
+}
+
 Found inspect(const StudyRun& run, const std::string& dir) {
   Found f;
   if (fs::exists(dir + "/summary.json")) {
@@ -69,8 +75,7 @@ Found inspect(const StudyRun& run, const std::string& dir) {
     } catch (const nlohmann::json::exception& e) {
       throw InputError(dir + "/summary.json: unreadable (" + e.what() + "); delete the directory");
     }
-    const Scene done = load_scene(dir + "/scene.resolved.toml");
-    if (fingerprint(done) != fingerprint(run.scene) || f.summary.value("backend", "") != run.backend)
+    if (!same_run(run, dir, f.summary))
       throw InputError(dir + ": was run with another scene or backend than the study now asks for "
                        "(the study or --set changed); use a new --out directory or delete this one");
     f.kind = Found::kDone;
@@ -391,6 +396,18 @@ class Sweep {
 };
 
 }  // namespace
+
+const char* run_dir_state(const StudyRun& run, const std::string& dir) {
+  if (fs::exists(dir + "/summary.json")) {
+    try {
+      std::ifstream in(dir + "/summary.json");
+      return same_run(run, dir, nlohmann::json::parse(in)) ? "done" : "done, but not this run";
+    } catch (const std::exception&) {
+      return "unreadable";
+    }
+  }
+  return fs::exists(dir + "/checkpoint.bin") ? "checkpointed" : "to do";
+}
 
 SweepReport run_sweep(const Study& study, const std::vector<int>& selected,
                       const SweepOptions& options, const RunFinished& on_finished) {

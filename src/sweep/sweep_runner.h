@@ -63,4 +63,9 @@ using RunFinished = std::function<void(const SweepReport&)>;
 SweepReport run_sweep(const Study& study, const std::vector<int>& selected,
                       const SweepOptions& options, const RunFinished& on_finished = {});
 
+// What `drumsim sweep --list` shows for a run's directory: "done", "checkpointed", "to do", or
+// "done, but not this run" when its summary is of another scene or backend than the study now
+// asks for (which the sweep itself refuses).
+const char* run_dir_state(const StudyRun& run, const std::string& dir);
+
 }  // namespace drumsim

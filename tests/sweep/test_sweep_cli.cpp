@@ -131,7 +131,17 @@ TEST(Sweep, TinyStudyRunsEndToEndWithResultsAndEveryPlot) {
   EXPECT_NE(again.output.find("4 of 4 runs done (0 now, 0 resumed, 4 from before)"),
             std::string::npos)
       << again.output;
-  // A changed study does not reuse the old results.
+  // A changed study does not reuse the old results, and --list says so first (it listed them
+  // as done; 2026-12-17 walkthrough).
+  const Result listed = drumsim("sweep " + (d / "tiny.toml").string() + " --out " +
+                                (d / "out").string() + " --set simulation.duration=0.2 --list");
+  ASSERT_EQ(listed.code, 0) << listed.output;
+  EXPECT_EQ(listed.output.find("  done\n"), std::string::npos) << listed.output;
+  EXPECT_NE(listed.output.find("done, but not this run"), std::string::npos) << listed.output;
+  EXPECT_NE(listed.output.find("4 run directories in " + (d / "out").string() +
+                               " hold another scene or backend"),
+            std::string::npos)
+      << listed.output;
   const Result changed = drumsim("sweep " + (d / "tiny.toml").string() + " --out " +
                                  (d / "out").string() + " --set simulation.duration=0.2");
   EXPECT_EQ(changed.code, 2) << changed.output;
