@@ -148,7 +148,8 @@ void write_contacts_csv(const std::string& path, const ContactHistory& h,
   f.commit();
 }
 
-ContactHistory read_contacts_csv(const std::string& path, std::span<const int> id, int walls) {
+ContactHistory read_contacts_csv(const std::string& path, std::span<const int> id, int walls,
+                                 const ContactCheck& apart) {
   std::ifstream in = open_input(path, "contacts CSV");
   CsvLineParser p(path, kContactsHeader);
   std::string line;
@@ -181,6 +182,12 @@ ContactHistory read_contacts_csv(const std::string& path, std::span<const int> i
       if (!pairs.insert({i, j}).second)
         throw InputError(at + "the contact of tablets " + std::to_string(who) + " and " +
                          std::to_string(other) + " is given twice");
+      if (apart) {
+        const std::string why = apart(0, it->second, jt->second);
+        if (!why.empty())
+          throw InputError(at + "the contact of tablets " + std::to_string(who) + " and " +
+                           std::to_string(other) + ": " + why);
+      }
       const double sign = it->second == i ? 1.0 : -1.0;  // on i's side
       h.pairs.push_back({i, j, {sign * spring[0], sign * spring[1], sign * spring[2]}});
     } else if (kind == 1) {
@@ -190,6 +197,12 @@ ContactHistory read_contacts_csv(const std::string& path, std::span<const int> i
       if (!wall_rows.insert({it->second, other}).second)
         throw InputError(at + "the contact of tablet " + std::to_string(who) + " and wall " +
                          std::to_string(other) + " is given twice");
+      if (apart) {
+        const std::string why = apart(1, it->second, other);
+        if (!why.empty())
+          throw InputError(at + "the contact of tablet " + std::to_string(who) + " and wall " +
+                           std::to_string(other) + ": " + why);
+      }
       for (int c = 0; c < 3; ++c)
         h.wall_springs[3 * (static_cast<std::size_t>(walls) * it->second + other) + c] = spring[c];
     } else {

@@ -32,8 +32,11 @@ void write_contacts_csv(const std::string& path, const ContactHistory& h,
                         std::span<const int> id);
 // Reads it for the tablets with these ids and `walls` walls per tablet. Throws InputError naming
 // file:line for a bad header or number, an unknown kind, id or wall, a pair of a tablet with
-// itself, or a contact given twice.
-ContactHistory read_contacts_csv(const std::string& path, std::span<const int> id, int walls);
+// itself, a contact given twice, or one that `apart` (when given) finds not touching: it gets
+// (kind, tablet index, partner index or wall) and returns why, or "" when they touch.
+using ContactCheck = std::function<std::string(int kind, int i, int other)>;
+ContactHistory read_contacts_csv(const std::string& path, std::span<const int> id, int walls,
+                                 const ContactCheck& apart = {});
 
 // Appends one frame to an open trajectory file (header written by the caller).
 void write_trajectory_frame(AtomicFile& f, const FrameView& frame, int precision);

@@ -87,6 +87,37 @@ void check_initial_tablets(const std::string& file, const TabletSet& t, const Mo
                    std::to_string(limit) + " %)");
 }
 
+// For read_contacts_csv: whether a listed contact touches in the packing (a contacts file of
+// another packing was accepted when its ids matched; 2026-12-17 walkthrough). Touching: a gap
+// of at most 1e-6 of the radii, for positions written to 17 digits.
+ContactCheck contact_gap(const Model& m, const TabletSet& t) {
+  return [&m, &t](int kind, int i, int other) -> std::string {
+    const double* x = &t.pos[3 * static_cast<std::size_t>(i)];
+    const double r = t.radius[i];
+    double gap = 0, tol = 1e-6 * r;
+    if (kind == 0) {
+      const double* y = &t.pos[3 * static_cast<std::size_t>(other)];
+      gap = std::hypot(x[0] - y[0], x[1] - y[1], x[2] - y[2]) - r - t.radius[other];
+      tol += 1e-6 * t.radius[other];
+    } else if (other >= 3) {
+      const PlaneDef& p = m.planes[other - 3];
+      gap = dot(Vec3{x[0], x[1], x[2]} - p.point, p.normal) - r;
+    } else if (!m.drum_enabled || (other > 0 && m.end_walls == EndWalls::kNone)) {
+      return "the scene has no such wall";
+    } else {
+      gap = other == 0 ? m.drum_radius - std::hypot(x[0], x[1]) - r
+                       : m.drum_half_length - (other == 1 ? -x[2] : x[2]) - r;
+    }
+    if (gap <= tol) return "";
+    char why[200];
+    std::snprintf(why, sizeof why,
+                  "they do not touch in tablets.initial (%.3g m apart): the springs are of "
+                  "another packing",
+                  gap);
+    return why;
+  };
+}
+
 }  // namespace
 
 Prepared prepare(const Scene& scene, const SettleProgress& progress,
@@ -123,7 +154,7 @@ Prepared prepare(const Scene& scene, const SettleProgress& progress,
   p.state = make_state(tablets);
   if (!scene.tablets.initial_contacts.empty())  // the packing's springs, as a run wrote them
     p.contacts = read_contacts_csv(scene.tablets.initial_contacts, tablets.id,
-                                   p.model.wall_count());
+                                   p.model.wall_count(), contact_gap(p.model, tablets));
   if (before_settle) before_settle(p.model);
 
   // Settle the random fill with the drum at rest, until the fastest tablet is below kRestSpeed.

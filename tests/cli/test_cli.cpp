@@ -392,6 +392,21 @@ TEST(Cli, ARestartWithTheSettledSpringsRepeatsTheRun) {
   EXPECT_NE(alone.output.find("key 'tablets.initial_contacts': needs tablets.initial"),
             std::string::npos)
       << alone.output;
+  // Springs of another packing (another seed: the same ids) are refused at the first contact
+  // that does not touch, naming its line (they were accepted; 2026-12-17 walkthrough).
+  ASSERT_EQ(drumsim(run + " --set simulation.seed=2 --out " + (d / "f").string()).code, 0);
+  const Result other = drumsim(run + from + " --set tablets.initial_contacts=" +
+                               (d / "f" / "initial_contacts.csv").string() + " --out " +
+                               (d / "g").string());
+  EXPECT_EQ(other.code, 2) << other.output;
+  EXPECT_NE(other.output.find((d / "f" / "initial_contacts.csv").string() + ":"),
+            std::string::npos)
+      << other.output;
+  EXPECT_NE(other.output.find("do not touch in tablets.initial"), std::string::npos)
+      << other.output;
+  EXPECT_NE(other.output.find("the springs are of another packing"), std::string::npos)
+      << other.output;
+  EXPECT_FALSE(fs::exists(d / "g"));
 }
 
 // --resume takes the backend from the checkpoint and the directory is the run's: --backend and
