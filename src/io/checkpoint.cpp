@@ -60,7 +60,9 @@ std::vector<std::uint8_t> read_checkpoint(const std::string& path) {
   if (std::filesystem::is_directory(path, ec))
     throw InputError(path + ": is a directory; expected the run's checkpoint");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": no checkpoint (the run stopped before its first one?)");
+  if (!in)
+    throw InputError(path + ": no checkpoint: the run stopped before its first one, or ran with "
+                            "a backend that cannot checkpoint (bullet, liggghts)");
   const std::vector<std::uint8_t> all((std::istreambuf_iterator<char>(in)),
                                       std::istreambuf_iterator<char>());
   const std::size_t head = sizeof kMagic + sizeof(std::uint32_t) + sizeof(std::uint64_t);
