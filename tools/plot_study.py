@@ -227,7 +227,9 @@ def describe(seq, metric):
 
 
 def write_trends(sweep, study, rows):
-    lines = [f"# Trend claims of the paper against `{study['name']}`", "",
+    lines = [f"# Trend claims of the paper against `{study['name']}`"
+             + (f" ({study['title']})" if study.get("title", study["name"]) != study["name"] else ""),
+             "",
              f"Seeds: {', '.join(map(str, study['seeds']))}. A claim *holds* when every "
              "sequence (the factor varied, the other held fixed) changes in the claimed "
              f"direction from its first to its last value by more than {100 * FLAT:.0f} % of "
@@ -255,6 +257,12 @@ def write_trends(sweep, study, rows):
 # ---------------------------------------------------------------------------------------------
 # Plots
 
+def study_title(study):
+    """The study's [study] title as a plot-title prefix (none when it is just the name)."""
+    title = study.get("title", study["name"])
+    return "" if title == study["name"] else f"{title} — "
+
+
 def metric_plot(plt, sweep, study, rows, series, metric):
     field, symbol, ylabel, stem = metric
     if all(math.isnan(number(r.get(field))) for r in rows):
@@ -281,7 +289,7 @@ def metric_plot(plt, sweep, study, rows, series, metric):
     axs[0][0].set_ylabel(ylabel)
     if len(series["vary"]) > 1 and drawn:
         axs[0][-1].legend(fontsize=8)
-    fig.suptitle(f"{symbol}: {series['title']}", fontsize=10)
+    fig.suptitle(f"{study_title(study)}{symbol}: {series['title']}", fontsize=10)
     fig.tight_layout()
     path = os.path.join(sweep, "plots", f"{stem}_{series['name']}.png")
     fig.savefig(path, dpi=80)
@@ -388,7 +396,7 @@ def cov_plot(plt, sweep, study, rows, series):
         ax.plot(ts, [c_end * math.sqrt(t_end / t) for t in ts], "k--", lw=0.7,
                 label="∝ t$^{-1/2}$")
     axs[0][-1].legend(fontsize=7)
-    fig.suptitle(f"CoV(t): {series['title']}", fontsize=10)
+    fig.suptitle(f"{study_title(study)}CoV(t): {series['title']}", fontsize=10)
     fig.tight_layout()
     path = os.path.join(sweep, "plots", f"cov_{series['name']}.png")
     fig.savefig(path, dpi=80)
