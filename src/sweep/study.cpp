@@ -561,7 +561,11 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
         run.scene = p.scene;
         run.scene.simulation.seed = seed;
         run.dir = "runs/" + p.id + "/" + b + "-seed" + std::to_string(seed);
-        const double dt = resolve_time_step(run.scene, {}, 0.0).dt;
+        // The step of the smallest tablet: a size distribution's (truncated at -2 sigma) sets
+        // it (--list showed one size's steps for every spread; walkthrough).
+        const TabletsDef& tab = run.scene.tablets;
+        const double dt =
+            resolve_time_step(run.scene, {0.5 * (tab.diameter - 2 * tab.diameter_std)}, 0.0).dt;
         run.cost = static_cast<double>(run.scene.tablets.count) *
                    std::round(run.scene.simulation.duration / dt);
         st.runs.push_back(std::move(run));

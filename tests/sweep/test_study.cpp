@@ -125,6 +125,21 @@ values = [0.15, 0.3]
                                            "rpm60-fill0.3"}));
 }
 
+// A run's work counts the steps of its smallest tablet: a size spread (truncated at -2 sigma)
+// needs d / (d - 2 sigma) as many (the step scales with the radius); 5/3 for 0.8 mm of 4 mm.
+TEST(Study, ASizeSpreadsWorkCountsItsSmallestTablet) {
+  const std::string p = write_study("spreadwork", R"(
+[[series]]
+name = "spread"
+[[series.vary]]
+key = "tablets.diameter_std"
+values = [0.0, 0.0008]
+)");
+  const Study s = load_study(p);
+  ASSERT_EQ(s.runs.size(), 2u);
+  EXPECT_NEAR(s.runs[1].cost / s.runs[0].cost, 0.004 / (0.004 - 2 * 0.0008), 1e-3);
+}
+
 TEST(Study, BackendsAndSeedsMultiplyAndCanBeOverridden) {
   const std::string p = write_study("seeds", "backends = [\"dem\", \"bullet\"]\nseeds = [1, 2]\n" +
                                                  std::string(kTwoByTwo));
