@@ -31,7 +31,13 @@ std::string TimeStepInfo::describe() const {
                 "(Hertz contact %.3g s at %.2f m/s, %.0f steps per contact)",
                 dt, automatic ? "auto" : "user", dt / rayleigh, rayleigh, dt / contact_time,
                 contact_time, v_ref, contact_time / dt);
-  return buf;
+  std::string text = buf;
+  if (dt * damping_rate > 0.5 * kAutoDampingPerStep) {  // the dashpot sets or nearly sets it
+    std::snprintf(buf, sizeof buf, ", dashpot %.2g of the normal speed per step",
+                  dt * damping_rate);
+    text += buf;
+  }
+  return text;
 }
 
 double reference_impact_speed(const Scene& scene, double max_initial_speed) {
@@ -115,8 +121,22 @@ TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& ra
                      buf);
   }
 
+  // The dashpot's rate eta_n / m* = alpha* sqrt(k_n / m*) delta^(1/4) at the peak overlap of an
+  // elastic impact at v_ref, for the scene's e and calibration.
+  const DampingCalibration cal = scene.contact.damping_calibration;
+  const PairLaw tt_e = make_pair_law(scene.tablet_material, scene.tablet_material,
+                                     scene.tablet_material.restitution, 0, cal);
+  const PairLaw tw_e = make_pair_law(scene.tablet_material, scene.wall_material,
+                                     scene.wall_material.restitution, 0, cal);
+  auto rate = [&](const PairLaw& law, double m_star, double r_star) {
+    const double kn = 4.0 / 3.0 * law.e_star * std::sqrt(r_star);
+    const double peak = hertz_peak_overlap(m_star, r_star, law.e_star, info.v_ref);
+    return law.alpha_star * std::sqrt(kn / m_star) * std::pow(peak, 0.25);
+  };
+  info.damping_rate = std::max(rate(tt_e, 0.5 * m, 0.5 * r_min), rate(tw_e, m, r_min));
   const double dt_auto =
-      std::min(kAutoRayleighFraction * info.rayleigh, info.contact_time / kAutoStepsPerContact);
+      std::min({kAutoRayleighFraction * info.rayleigh, info.contact_time / kAutoStepsPerContact,
+                kAutoDampingPerStep / info.damping_rate});
   if (scene.simulation.dt <= 0) {
     info.automatic = true;
     info.dt = dt_auto;
@@ -131,6 +151,19 @@ TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& ra
                     info.dt, info.v_ref, info.contact_time, info.contact_time / info.dt,
                     kMinStepsPerContact, info.contact_time / kMinStepsPerContact, dt_auto);
       throw InputError(where(scene, "simulation.dt") + buf);
+    }
+    if (info.dt * info.damping_rate > kMaxDampingPerStep) {
+      char buf[512];
+      std::snprintf(buf, sizeof buf,
+                    "simulation.dt = %g s is too long for the dashpot of this restitution: one "
+                    "step would damp %.2g of a contact's normal speed (dt eta_n / m* at most %.0f; "
+                    "the integration turns unstable at 2). Use dt <= %.3g s or dt = \"auto\" "
+                    "(%.3g s).",
+                    info.dt, info.dt * info.damping_rate, kMaxDampingPerStep,
+                    kMaxDampingPerStep / info.damping_rate, dt_auto);
+      throw InputError(where_given(scene, {"simulation.dt", "material.tablet.restitution",
+                                           "material.wall.restitution"}) +
+                       buf);
     }
   }
   check_step_count(scene, "simulation.duration", scene.simulation.duration, scene.simulation.duration,

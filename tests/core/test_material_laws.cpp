@@ -3,10 +3,13 @@
 // so a wrong E* or G* would shift simulation and theory together; 2026-12-16 physics review).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "core/model.h"
 #include "core/scene.h"
 #include "core/timestep.h"
@@ -73,6 +76,40 @@ TEST(TimeStep, AReversedDrumNeedsTheSameStep) {
   EXPECT_EQ(reference_impact_speed(reverse, 0), reference_impact_speed(forward, 0));
   const std::vector<double> radius(10, 0.002);
   EXPECT_EQ(resolve_time_step(reverse, radius, 0).dt, resolve_time_step(forward, radius, 0).dt);
+}
+
+// The dashpot bounds the step at low restitution: alpha* grows as e falls, and at e = 1e-4 the
+// contact-time step damped more than twice a contact's normal speed per step (unstable: the
+// run failed while settling). The automatic step keeps dt eta_n / m* <= 0.2, with eta_n / m* =
+// alpha* sqrt(k_n / m*) delta_max^(1/4) at v_ref's elastic peak overlap (written out here for
+// a pair, whose rate is 2^(1/5) the wall's with one material); at e = 0.9 it is far from binding (the
+// default step is unchanged). A user step past dt eta_n / m* = 1 is refused, naming why.
+TEST(TimeStep, TheDashpotBoundsTheStepAtLowRestitution) {
+  Scene s;
+  const std::vector<double> radius(10, 0.002);
+  const TimeStepInfo high = resolve_time_step(s, radius, 0);
+  EXPECT_EQ(high.dt, std::min(kAutoRayleighFraction * high.rayleigh,
+                              high.contact_time / kAutoStepsPerContact));
+  EXPECT_LT(high.dt * high.damping_rate, 0.05);
+  s.tablet_material.restitution = s.wall_material.restitution = 1e-4;
+  const TimeStepInfo low = resolve_time_step(s, radius, 0);
+  const double m = 0.5 * s.tablet_material.density * 4.0 / 3.0 * std::numbers::pi * 8e-9;
+  const double r = 0.001, v = low.v_ref;  // m* = m/2, R* = r/2: a pair of tablets
+  const PairLaw tt = make_pair_law(s.tablet_material, s.tablet_material, 1e-4, 0);
+  const double kn = 4.0 / 3.0 * tt.e_star * std::sqrt(r);
+  const double peak = std::pow(15 * m * v * v / (16 * std::sqrt(r) * tt.e_star), 0.4);
+  const double rate = tt.alpha_star * std::sqrt(kn / m) * std::pow(peak, 0.25);
+  EXPECT_NEAR(low.damping_rate, rate, 1e-9 * rate);
+  EXPECT_NEAR(low.dt, kAutoDampingPerStep / rate, 1e-12 * low.dt);
+  s.simulation.dt = low.contact_time / 30;
+  try {
+    resolve_time_step(s, radius, 0);
+    ADD_FAILURE() << "dt = t_c / 30 accepted at e = 1e-4";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("too long for the dashpot of this restitution"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -270,7 +270,7 @@ TEST(Springs, TheTangentialDashpotDampsTheStickingTablet) {
       for (double dt : {1e-5, 5e-6}) {
         StickingTablet st(e);
         st.scene.contact.tangential_damping = mode;
-        const double m = mass_of(st.scene, kR), a = st.law.alpha_star;
+        const double a = st.law.alpha_star;
         const double kn_d = 4.0 / 3.0 * st.law.e_star * std::sqrt(kR * st.delta0);
         const double zeta = mode == TangentialDamping::kHertzMindlin
                                 ? a * std::sqrt(7.0 / 12.0)
