@@ -132,6 +132,9 @@ int place_by_size(const Scene& scene, const std::vector<double>& radius, double 
     const double c[3] = {x.x, x.y, x.z};
     return std::clamp(static_cast<int>((c[d] - lo[d]) / cell), 0, dims[d] - 1);
   };
+  // Largest first: a random order jams sooner (a 10 % spread at fill 0.5 found no room) and
+  // left a 25 % spread at fill 0.3 not at rest after 10 s of settling. The bed so starts sorted
+  // by size, large tablets at the bottom (2026-12-17 review; documented in docs/dem.md).
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return radius[a] > radius[b]; });
