@@ -33,7 +33,7 @@ std::string TimeStepInfo::describe() const {
                 contact_time, v_ref, contact_time / dt);
   std::string text = buf;
   if (dt * damping_rate > 0.5 * kAutoDampingPerStep) {  // the dashpot sets or nearly sets it
-    std::snprintf(buf, sizeof buf, ", dashpot %.2g of the normal speed per step",
+    std::snprintf(buf, sizeof buf, ", dashpots %.2g of the contact speed per step",
                   dt * damping_rate);
     text += buf;
   }
@@ -121,8 +121,11 @@ TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& ra
                      buf);
   }
 
-  // The dashpot's rate eta_n / m* = alpha* sqrt(k_n / m*) delta^(1/4) at the peak overlap of an
-  // elastic impact at v_ref, for the scene's e and calibration.
+  // The dashpots' rates at the peak overlap of an elastic impact at v_ref, for the scene's e and
+  // calibration: normal eta_n / m* = alpha* sqrt(k_n / m*) delta^(1/4); tangential, on the
+  // contact point's effective mass 2 m* / 7 (rolling included), eta_t / (2 m* / 7) with eta_t
+  // = 2 sqrt(5/6) beta sqrt(m* k_t), k_t = 8 G* sqrt(R* delta) (Hertz-Mindlin; ~3.2x the normal
+  // rate at nu = 0.3), or eta_t = eta_n (Tsuji's option; 3.5x).
   const DampingCalibration cal = scene.contact.damping_calibration;
   const PairLaw tt_e = make_pair_law(scene.tablet_material, scene.tablet_material,
                                      scene.tablet_material.restitution, 0, cal);
@@ -131,7 +134,12 @@ TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& ra
   auto rate = [&](const PairLaw& law, double m_star, double r_star) {
     const double kn = 4.0 / 3.0 * law.e_star * std::sqrt(r_star);
     const double peak = hertz_peak_overlap(m_star, r_star, law.e_star, info.v_ref);
-    return law.alpha_star * std::sqrt(kn / m_star) * std::pow(peak, 0.25);
+    const double eta_n = law.alpha_star * std::sqrt(m_star * kn) * std::pow(peak, 0.25);
+    const double kt = 8 * law.g_star * std::sqrt(r_star * peak);
+    const double eta_t = scene.contact.tangential_damping == TangentialDamping::kTsuji
+                             ? eta_n
+                             : 2 * std::sqrt(5.0 / 6.0) * law.beta_abs * std::sqrt(m_star * kt);
+    return std::max(eta_n / m_star, eta_t / (2 * m_star / 7));
   };
   info.damping_rate = std::max(rate(tt_e, 0.5 * m, 0.5 * r_min), rate(tw_e, m, r_min));
   const double dt_auto =
@@ -155,9 +163,9 @@ TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& ra
     if (info.dt * info.damping_rate > kMaxDampingPerStep) {
       char buf[512];
       std::snprintf(buf, sizeof buf,
-                    "simulation.dt = %g s is too long for the dashpot of this restitution: one "
-                    "step would damp %.2g of a contact's normal speed (dt eta_n / m* at most %.0f; "
-                    "the integration turns unstable at 2). Use dt <= %.3g s or dt = \"auto\" "
+                    "simulation.dt = %g s is too long for the dashpots of this restitution: one "
+                    "step would damp %.2g of a contact's relative speed (at most %.0f; the "
+                    "integration turns unstable at 2). Use dt <= %.3g s or dt = \"auto\" "
                     "(%.3g s).",
                     info.dt, info.dt * info.damping_rate, kMaxDampingPerStep,
                     kMaxDampingPerStep / info.damping_rate, dt_auto);

@@ -19,7 +19,8 @@ struct TimeStepInfo {
   double rayleigh = 0;        // Rayleigh time of the smallest tablet [s]
   double contact_time = 0;    // shortest Hertz contact time at v_ref (tablet-tablet or wall) [s]
   double v_ref = 0;           // reference impact speed [m/s]
-  double damping_rate = 0;    // largest dashpot rate eta_n / m* at v_ref's peak overlap [1/s]
+  double damping_rate = 0;    // largest dashpot rate (normal eta_n / m*, tangential
+                              // eta_t / (2 m* / 7)) at v_ref's peak overlap [1/s]
   bool automatic = false;
   std::string describe() const;  // "dt = ... (dt/dt_R = ..., dt/t_c = ...)"
 };
@@ -28,12 +29,12 @@ struct TimeStepInfo {
 inline constexpr double kAutoStepsPerContact = 30.0;
 inline constexpr double kMinStepsPerContact = 10.0;
 inline constexpr double kAutoRayleighFraction = 0.2;
-// The dashpot: the automatic dt keeps dt eta_n / m* (the share of the relative normal speed one
-// step of damping removes) at most kAutoDampingPerStep, a user dt at most kMaxDampingPerStep
-// (explicit integration of the damping is stable below 2). Only low restitution reaches them:
-// alpha* grows as e falls (e = 0.1: 2.8; 0.01: 10.7; 1e-4: 112), and e = 1e-4 failed at the
-// contact-time step.
-inline constexpr double kAutoDampingPerStep = 0.2;
+// The dashpots: the automatic dt keeps dt x damping_rate (the share of a contact's relative
+// speed one step of damping removes, normal or tangential) at most kAutoDampingPerStep, a user
+// dt at most kMaxDampingPerStep (explicit integration of a damper is stable below 2). Only low
+// restitution reaches them: alpha* grows as e falls (e = 0.1: 2.8; 0.01: 10.7; 1e-4: 112), and
+// e = 1e-4 failed at the contact-time step.
+inline constexpr double kAutoDampingPerStep = 0.5;
 inline constexpr double kMaxDampingPerStep = 1.0;
 
 // The most steps a run (simulation.duration) or the settling (simulation.settle, up to

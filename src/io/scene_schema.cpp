@@ -55,7 +55,7 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
            "bed is at rest (fastest tablet < 5 mm/s), for at most max(10x this time, 0.5 s).");
   v.number_or_auto("dt", s.simulation.dt, Range::positive(), "s",
                    "Time step, or \"auto\" = min(0.2 Rayleigh time, Hertz contact time / 30, "
-                   "0.2 m*/eta_n of the dashpot, which binds only below e ~ 0.2).");
+                   "0.5 / the dashpots' rate, which binds only below e ~ 0.2).");
   v.seed("seed", s.simulation.seed, "Seed of the random fill (non-negative integer).");
   v.end_table();
 

@@ -79,11 +79,12 @@ TEST(TimeStep, AReversedDrumNeedsTheSameStep) {
 }
 
 // The dashpot bounds the step at low restitution: alpha* grows as e falls, and at e = 1e-4 the
-// contact-time step damped more than twice a contact's normal speed per step (unstable: the
-// run failed while settling). The automatic step keeps dt eta_n / m* <= 0.2, with eta_n / m* =
-// alpha* sqrt(k_n / m*) delta_max^(1/4) at v_ref's elastic peak overlap (written out here for
-// a pair, whose rate is 2^(1/5) the wall's with one material); at e = 0.9 it is far from binding (the
-// default step is unchanged). A user step past dt eta_n / m* = 1 is refused, naming why.
+// contact-time step damped more than twice a contact's speed per step (unstable: the run failed
+// while settling). The automatic step keeps dt x rate <= 0.5, the rate the faster of the normal
+// dashpot's eta_n / m* = alpha* sqrt(k_n / m*) delta_max^(1/4) and the tangential one's
+// eta_t / (2 m* / 7), at v_ref's elastic peak overlap (written out here for a pair, whose rates
+// are 2^(1/5) the wall's with one material); at e = 0.9 it is far from binding (the default
+// step is unchanged). A user step past dt x rate = 1 is refused, naming why.
 TEST(TimeStep, TheDashpotBoundsTheStepAtLowRestitution) {
   Scene s;
   const std::vector<double> radius(10, 0.002);
@@ -98,7 +99,15 @@ TEST(TimeStep, TheDashpotBoundsTheStepAtLowRestitution) {
   const PairLaw tt = make_pair_law(s.tablet_material, s.tablet_material, 1e-4, 0);
   const double kn = 4.0 / 3.0 * tt.e_star * std::sqrt(r);
   const double peak = std::pow(15 * m * v * v / (16 * std::sqrt(r) * tt.e_star), 0.4);
-  const double rate = tt.alpha_star * std::sqrt(kn / m) * std::pow(peak, 0.25);
+  const double normal = tt.alpha_star * std::sqrt(kn / m) * std::pow(peak, 0.25);
+  // The tangential dashpot on the contact point's mass 2 m* / 7 is the faster one:
+  // eta_t = 2 sqrt(5/6) (alpha* / sqrt 5) sqrt(m* k_t), k_t = 8 G* sqrt(R* delta).
+  const double kt = 8 * tt.g_star * std::sqrt(r * peak);
+  const double rate = 2 * std::sqrt(5.0 / 6.0) * tt.alpha_star / std::sqrt(5.0) *
+                      std::sqrt(m * kt) / (2 * m / 7);
+  // = 3.5 x 2 sqrt(1/6) x sqrt(6 G* / E*), 3.18 at nu = 0.3
+  EXPECT_NEAR(rate / normal, 3.5 * 2 * std::sqrt(1.0 / 6) * std::sqrt(6 * tt.g_star / tt.e_star),
+              1e-9);
   EXPECT_NEAR(low.damping_rate, rate, 1e-9 * rate);
   EXPECT_NEAR(low.dt, kAutoDampingPerStep / rate, 1e-12 * low.dt);
   s.simulation.dt = low.contact_time / 30;
@@ -106,7 +115,7 @@ TEST(TimeStep, TheDashpotBoundsTheStepAtLowRestitution) {
     resolve_time_step(s, radius, 0);
     ADD_FAILURE() << "dt = t_c / 30 accepted at e = 1e-4";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("too long for the dashpot of this restitution"),
+    EXPECT_NE(std::string(e.what()).find("too long for the dashpots of this restitution"),
               std::string::npos)
         << e.what();
   }
