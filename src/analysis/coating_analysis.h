@@ -93,6 +93,8 @@ class CoatingAnalysis {
   const SprayZone& spray_zone() const { return zone_; }  // zone of the latest frame
   const std::vector<int>& ids() const { return ids_; }
   const std::vector<double>& radii() const { return radius_; }  // of the latest frame [m] (n)
+  // The tablets' radii before any frame (a run resumed at its last step adds none).
+  void set_radii(const double* radius, int n) { radius_.assign(radius, radius + n); }
   int samples() const { return static_cast<int>(surface_.size()); }
   double latest_time() const { return t_prev_; }
 

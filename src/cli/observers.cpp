@@ -69,7 +69,11 @@ class AnalysisObserver final : public RunObserver {
   void load(BlobReader& r) override { engine_.load(r); }
   double interval() const override { return interval_; }
   bool samples_the_end() const override { return true; }  // the window is [0, T0]
-  void on_start(const Model&, const State&) override { cpu_start_ = std::clock(); }
+  void on_start(const Model& m, const State& s) override {
+    cpu_start_ = std::clock();
+    const FrameView v = view_of(m, s);
+    engine_.set_radii(v.radius, v.n);  // (not checkpointed; a resume at the end adds no frame)
+  }
   void on_sample(const Model& m, const State& s) override { engine_.add_frame(view_of(m, s)); }
   void on_finish(const Model&, const State&, const std::string& dir,
                  nlohmann::json& summary) override {

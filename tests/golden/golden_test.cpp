@@ -1,14 +1,17 @@
 // Golden statistics: the default scene's whole job (settle, 10 s of rotation, analysis), as the
 // README's quick start runs it (seed 1), against tests/golden/yamane1995.json. Each statistic
-// there is the mean over seeds 1-6 of the build that wrote the file, with a tolerance of four
-// sample standard deviations over those seeds (a prediction bound for one more seed: with six
-// seeds, t(0.995, 5) sqrt(1 + 1/6) = 4.35 would be the 99 % one). A change of the physics or the
-// analysis that moves a statistic by more than the seed-to-seed noise fails here; a bit-level
-// change, which reshuffles the chaotic trajectories, does not.
+// there is the mean over seeds 1-6 of the build that wrote the file, with a tolerance of 5.5
+// sample standard deviations over those seeds: a prediction bound for one more seed (t with 5
+// degrees of freedom, times sqrt(1 + 1/6)) that holds for all seven statistics together about
+// 99 % of the time (4 sds failed one of the seven ~5-9 % of the time after a bit-level change;
+// 2026-12-17 review). A change of the physics or the analysis that moves a statistic by more than
+// the seed-to-seed noise fails here; a bit-level change, which reshuffles the chaotic
+// trajectories, should not.
 //
 // Regenerate only on purpose, and review the diff: DRUMSIM_UPDATE_GOLDEN=1 ctest -R Golden
 // runs seeds 1-6 (about 1.5 min) and rewrites the file's values and tolerances.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -28,6 +31,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+constexpr double kSds = 5.5;  // the tolerance in sample standard deviations over the seeds
+
 json read_json(const fs::path& p) {
   std::ifstream in(p);
   std::stringstream text;
@@ -37,7 +42,8 @@ json read_json(const fs::path& p) {
 
 // The summary of the golden scene's run with `seed`.
 json run_seed(const json& golden, int seed) {
-  const fs::path out = fs::temp_directory_path() / ("drumsim_golden_seed" + std::to_string(seed));
+  const fs::path out = fs::temp_directory_path() / ("drumsim_golden_seed" + std::to_string(seed) +
+                                                    "_" + std::to_string(getpid()));
   fs::remove_all(out);
   const auto r = test::run_drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) + "/" +
                                    golden["scene"].get<std::string>() + " --quiet --set " +
@@ -67,7 +73,7 @@ void regenerate(json& golden, const fs::path& path) {
     const double sd = std::sqrt(sum2 / (kSeeds - 1));
     std::printf("%-26s %.6g -> %.6g (sd %.3g)\n", key.c_str(), entry["value"].get<double>(),
                 mean, sd);
-    entry = {{"value", mean}, {"tolerance", round_up(4 * sd)}, {"seed_sd", sd}};
+    entry = {{"value", mean}, {"tolerance", round_up(kSds * sd)}, {"seed_sd", sd}};
   }
   golden["n_tablets"] = runs[0]["n_tablets"];
   golden["steps"] = runs[0]["steps"];
