@@ -115,7 +115,7 @@ Command add_analyze_command(CLI::App& app) {
         // Frames in the window [.., duration]: one beyond it by more than half a frame
         // spacing is a later part of the run and is left out.
         const double duration = scene.simulation.duration;
-        double dt = a->dt, prev_t = NAN;
+        double dt = a->dt, prev_t = NAN, widest = 0;  // widest: the largest frame spacing
         int read = 0, used = 0, after = 0, analysed = 0;
         auto on_frame = [&](const Frame& f) {
           ++read;
@@ -146,6 +146,7 @@ Command add_analyze_command(CLI::App& app) {
             ++after;
             return;
           }
+          widest = std::max(widest, spacing);
           if (used == 0) check_fits_the_drum(scene, v, a->trajectory);
           if (v.t >= scene.analysis.start) ++analysed;
           try {
@@ -194,9 +195,9 @@ Command add_analyze_command(CLI::App& app) {
         undo.disarm();
         warn_if_nothing_sprayed(summary);  // (run warned, analyze of the same run did not)
         if (!a->quiet) {
-          const double interval = summary["analysis_sample_interval_s"].is_number()
-                                      ? summary["analysis_sample_interval_s"].get<double>()
-                                      : 0.0;
+          // The widest spacing, not the mean: a run's last frame comes early when the interval
+          // does not divide the run, and pulled the mean below the threshold (2026-12-17 review).
+          const double interval = widest;
           // Coarse frames miss short passes and merge others: T_s and sigma hardly move, the
           // literal T_c grows (default scene, 2026-12-17: +16 % at 10 ms, +106 % at 50 ms).
           if (interval > 1.5 * scene.output.sample_interval)

@@ -142,7 +142,7 @@ void check_offline_equals_online(const fs::path& dir) {
           (dir / "run/scene.resolved.toml").string() +
           " --set output.sample_interval=0.002 --out " + (dir / "coarse").string(),
       dir / "coarse.err", &err);
-  EXPECT_NE(err.find("drumsim: warning: frames are 0.00995 s apart"), std::string::npos) << err;
+  EXPECT_NE(err.find("drumsim: warning: frames are 0.00999 s apart"), std::string::npos) << err;
   EXPECT_NE(err.find("coarser than output.sample_interval = 0.002 s: short passes are missed, "
                      "so the circulation time comes out too long"),
             std::string::npos)
