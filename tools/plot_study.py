@@ -184,7 +184,9 @@ def sequences(study, rows, backend, metric, kind):
                                 seq.append((number(cv), m))
                     out.append((s["name"], factor_text(axes[0]["key"], xv), seq))
     # Series can share runs (the 4 mm / 911-tablet curve is in both the loading and the size
-    # series): a sequence with the same points as an earlier one is the same runs, counted once.
+    # series): a sequence with the same points as an earlier one is the same runs, counted once
+    # (distinct runs with equal values to all digits do not occur; all-zero sequences, which
+    # could, are no data in verdict()).
     seen, unique = set(), []
     for n, h, seq in out:
         points = tuple((x, y) for x, y in seq if not math.isnan(y))
@@ -195,26 +197,29 @@ def sequences(study, rows, backend, metric, kind):
     return unique
 
 
-# A change of less than this fraction of the first value is "flat": within one run per point,
-# it cannot be told from the seed-to-seed noise (T_s of the default scene varies by 0.9 % over
-# seeds, T_c by 3 %; tests/golden/yamane1995.json).
-FLAT = 0.02
+# A change of less than this fraction of the first value is "flat": with one run per point it
+# cannot be told from the seed-to-seed noise. About 1.6 standard deviations of a first-to-last
+# difference (sqrt 2 x one run's) from the default case's spread over seeds 1-6 (T_s 0.9 %,
+# sigma 1.5 %, T_c 3.1 %; tests/golden/yamane1995.json); T_c's for the debounced T_c too.
+FLAT = {"surface_time_mean_s": 0.02, "surface_time_std_s": 0.035,
+        "circulation_time_mean_s": 0.07, "circulation_time_mean_debounced_s": 0.07}
 
 
-def verdict(seqs, sign):
+def verdict(seqs, sign, flat_at):
     # A sequence of zeros (no tablet sprayed in any of its runs) says nothing about a trend.
     usable = [q for q in seqs if len(q[2]) >= 2 and any(y != 0 for _, y in q[2])]
     if not usable:
         return "no data", 0, 0, 0, 0
     def change(q):
         return (q[-1][1] - q[0][1]) * sign
-    flat = sum(1 for _, _, q in usable if abs(change(q)) <= FLAT * abs(q[0][1]))
-    right = sum(1 for _, _, q in usable if change(q) > FLAT * abs(q[0][1]))
+    flat = sum(1 for _, _, q in usable if abs(change(q)) <= flat_at * abs(q[0][1]))
+    right = sum(1 for _, _, q in usable if change(q) > flat_at * abs(q[0][1]))
     mono = sum(1 for _, _, q in usable
-               if change(q) > FLAT * abs(q[0][1])
+               if change(q) > flat_at * abs(q[0][1])
                and all((b[1] - a[1]) * sign > 0 for a, b in zip(q, q[1:])))
     n = len(usable)
-    word = "holds" if right == n else "partly" if 2 * right > n else "does not hold"
+    word = ("holds" if right == n else "partly" if 2 * right > n
+            else "flat" if flat == n else "does not hold")
     return word, right, mono, flat, n
 
 
@@ -232,17 +237,18 @@ def write_trends(sweep, study, rows):
              "",
              f"Seeds: {', '.join(map(str, study['seeds']))}. A claim *holds* when every "
              "sequence (the factor varied, the other held fixed) changes in the claimed "
-             f"direction from its first to its last value by more than {100 * FLAT:.0f} % of "
-             "the first (a smaller change is *flat*: one run per point cannot tell it from "
-             "the seeds' noise); *partly* when more than half do. *monotone* counts those "
-             "where every step goes that way. Sequences shared by two series (the same runs) "
-             "count once.", ""]
+             "direction from its first to its last value by more than a threshold (2 % of "
+             "the first value for T_s, 3.5 % for σ, 7 % for T_c: about 1.6 standard deviations "
+             "of such a difference over seeds; a smaller change is *flat*, since one run per "
+             "point cannot tell it from the seeds' noise); *partly* when more than half do; "
+             "*flat* when all are. *monotone* counts those where every step goes that way. "
+             "Sequences shared by two series (the same runs) count once.", ""]
     for b in backends_of(study, rows):
         lines += [f"## {b}", "", "| claim | verdict | sequences | first → last value, by sequence |",
                   "|---|---|---|---|"]
         for text, metric, kind, sign in CLAIMS:
             seqs = sequences(study, rows, b, metric, kind)
-            word, right, mono, flat, n = verdict(seqs, sign)
+            word, right, mono, flat, n = verdict(seqs, sign, FLAT.get(metric, 0.02))
             detail = "<br>".join(
                 f"{name}{' ' + held if held else ''}: {describe(q, metric)}"
                 for name, held, q in seqs if len(q) >= 2)
