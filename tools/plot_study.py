@@ -205,7 +205,7 @@ FLAT = {"surface_time_mean_s": 0.02, "surface_time_std_s": 0.035,
         "circulation_time_mean_s": 0.07, "circulation_time_mean_debounced_s": 0.07}
 
 
-def verdict(seqs, sign, flat_at):
+def verdict(seqs, sign, flat_at=0.02):
     # A sequence of zeros (no tablet sprayed in any of its runs) says nothing about a trend.
     usable = [q for q in seqs if len(q[2]) >= 2 and any(y != 0 for _, y in q[2])]
     if not usable:
