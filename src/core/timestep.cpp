@@ -64,7 +64,9 @@ void check_step_count(const Scene& scene, const char* key, double value, double 
   if (seconds != value) std::snprintf(span, sizeof span, " (up to %g s)", seconds);
   char from[96] = "";
   if (ts.automatic)
-    std::snprintf(from, sizeof from, " (dt \"auto\": the Hertz contact time at %.3g m/s)",
+    std::snprintf(from, sizeof from,
+                  " (dt \"auto\": the Hertz contact time at %.3g m/s, the Rayleigh time or the "
+                  "dashpots)",
                   ts.v_ref);
   // With tablets.initial, the sizes and speeds that set it are that file's.
   const std::string tablets = scene.tablets.initial.empty()
@@ -72,8 +74,9 @@ void check_step_count(const Scene& scene, const char* key, double value, double 
                                   : "the tablets' sizes and speeds in tablets.initial (" +
                                         scene.tablets.initial + ")";
   const std::string causes = ts.automatic ? "what sets the contact time: " + tablets +
-                                                ", material.*.youngs_modulus, and the impact "
-                                                "speed (world.gravity, drum.rpm)"
+                                                ", material.*.youngs_modulus, the impact "
+                                                "speed (world.gravity, drum.rpm) and a low "
+                                                "material.*.restitution"
                                           : std::string("simulation.dt");
   char buf[640];
   std::snprintf(buf, sizeof buf,

@@ -56,8 +56,9 @@ struct RunOptions {
 };
 
 // Runs rotation until state.step reaches round(duration / dt) (a resumed state continues where
-// it stopped). Observers get on_start, then on_sample at step 0 (not when resuming) and whenever
-// the step count reaches a multiple of round(interval / dt).
+// it stopped). Observers get on_start, then on_sample at step 0 (not when resuming), whenever
+// the step count reaches a multiple of round(interval / dt), and at the last step when they
+// samples_the_end() and it is no such multiple.
 RunStats run_rotation(const Model& model, State& state, Backend& backend, double duration,
                       const std::vector<RunObserver*>& observers, const RunOptions& options);
 

@@ -564,8 +564,12 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
         // The step of the smallest tablet: a size distribution's (truncated at -2 sigma) sets
         // it (--list showed one size's steps for every spread; walkthrough).
         const TabletsDef& tab = run.scene.tablets;
-        const double dt =
-            resolve_time_step(run.scene, {0.5 * (tab.diameter - 2 * tab.diameter_std)}, 0.0).dt;
+        double dt = 0;
+        try {
+          dt = resolve_time_step(run.scene, {0.5 * (tab.diameter - 2 * tab.diameter_std)}, 0.0).dt;
+        } catch (const InputError& e) {  // (a user dt the smallest possible tablet cannot take)
+          throw InputError(p.where + ": its smallest tablets (-2 sigma): " + e.what());
+        }
         run.cost = static_cast<double>(run.scene.tablets.count) *
                    std::round(run.scene.simulation.duration / dt);
         st.runs.push_back(std::move(run));
