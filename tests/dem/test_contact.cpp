@@ -206,12 +206,18 @@ WallImpact wall_impact(Scene s, bool drum, double v, double dt) {
   return r;
 }
 
+// The elastic Hertz contact time of a tablet on such a wall at speed v (R* = r, m* = m).
+double own_wall_contact_time(const Scene& s, double v) {
+  const double m = mass_of(s, kR), e_star = tablet_wall_e_star(s);
+  return 2.868 * std::pow(m * m / (kR * e_star * e_star * v), 0.2);
+}
+
 TEST(HertzImpact, OnAWallOfItsOwnMaterialPlaneAndCylinder) {
   const Scene s = stiff_wall_scene(1.0, 0.3);
   const double m = mass_of(s, kR), e_star = tablet_wall_e_star(s);
   for (bool drum : {false, true})
     for (double v : {0.1, 1.0}) {
-      const double tc = 2.868 * std::pow(m * m / (kR * e_star * e_star * v), 0.2);
+      const double tc = own_wall_contact_time(s, v);
       const double dmax = std::pow(15 * m * v * v / (16 * std::sqrt(kR) * e_star), 0.4);
       for (double spc : {50.0, 100.0}) {
         const WallImpact r = wall_impact(s, drum, v, tc / spc);
@@ -227,11 +233,10 @@ TEST(HertzImpact, OnAWallOfItsOwnMaterialPlaneAndCylinder) {
 // error at e = 0.5 is -0.25 % there; see Restitution below).
 TEST(Restitution, AWallOfItsOwnMaterialGivesTheWallsE) {
   const Scene s = stiff_wall_scene(0.5, 0.3);
-  const double m = mass_of(s, kR), e_star = tablet_wall_e_star(s);
   for (bool drum : {false, true})
     for (double v : {0.1, 1.0}) {
-      const double tc = 2.868 * std::pow(m * m / (kR * e_star * e_star * v), 0.2);
-      EXPECT_NEAR(wall_impact(s, drum, v, tc / 100).restitution, 0.5, 0.005 * 0.5)
+      EXPECT_NEAR(wall_impact(s, drum, v, own_wall_contact_time(s, v) / 100).restitution, 0.5,
+                  0.005 * 0.5)
           << (drum ? "cylinder" : "plane") << " v=" << v;
     }
 }
