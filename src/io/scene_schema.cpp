@@ -171,9 +171,11 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
 
   v.begin_table("output", "What is written and how often.");
   v.number("trajectory_interval", s.output.trajectory_interval, Range::non_negative(), "s",
-           "Interval of trajectory.csv frames; 0 = no trajectory.");
+           "Interval of trajectory.csv frames (and one at the run's end when the interval does "
+           "not divide the run); 0 = no trajectory.");
   v.number("sample_interval", s.output.sample_interval, Range::positive(), "s",
-           "Analysis sampling interval (alpha per tablet).");
+           "Analysis sampling interval (alpha per tablet; also sampled at the run's end, so the "
+           "window ends at simulation.duration).");
   v.number("frame_interval", s.output.frame_interval, Range::non_negative(), "s",
            "Interval of PNG frames; 0 = no frames (a final snapshot is still written).");
   v.number("checkpoint_interval", s.output.checkpoint_interval, Range::non_negative(), "s",
