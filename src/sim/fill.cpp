@@ -107,15 +107,16 @@ std::int64_t scan_sites(const Scene& scene, int count, double a, double margin, 
 
 // The fill for tablets of different sizes that no lattice holds (a lattice is spaced by the
 // largest tablet, so it holds (r_mean / r_max)^3 as many): random sequential addition with each
-// tablet's own radius, from the bottom up. Tablets are placed largest first, each at uniformly
-// random points of the drum below a height h_top (along gravity) until one keeps a gap of
-// 0.02 r_max to every placed tablet and to the walls and planes; after kTries such points
-// without a place h_top rises by r_max / 2, starting 2.5 r_max above the drum's lowest point.
+// tablet's own radius. Tablets are placed largest first, each at uniformly random points of the
+// drum below a height h_top (along gravity) until one keeps a gap of 0.02 r_max to every placed
+// tablet and to the walls and planes; after kTries such points without a place h_top rises by
+// r_max / 2. It starts where a bed of solid fraction 0.38 would end (`mixed`), or 2.5 r_max
+// above the drum's lowest point.
 // The bed so built is about as dense as random addition gets (~0.38 solid fraction below
 // h_top), close to where it settles. Positions go to `pos` by tablet index; returns how many
 // were placed (all, or fewer when even the whole drum holds no more).
 int place_by_size(const Scene& scene, const std::vector<double>& radius, double r_max, Rng& rng,
-                  std::vector<double>& pos) {
+                  bool mixed, std::vector<double>& pos) {
   constexpr int kTries = 400;
   const int n = static_cast<int>(radius.size());
   const double rd = 0.5 * scene.drum.diameter, hl = 0.5 * scene.drum.length;
@@ -133,13 +134,35 @@ int place_by_size(const Scene& scene, const std::vector<double>& radius, double 
     return std::clamp(static_cast<int>((c[d] - lo[d]) / cell), 0, dims[d] - 1);
   };
   // Largest first: a random order jams sooner (a 10 % spread at fill 0.5 found no room) and
-  // left a 25 % spread at fill 0.3 not at rest after 10 s of settling. The bed so starts sorted
-  // by size, large tablets at the bottom (2026-12-17 review; documented in docs/dem.md).
+  // left a 25 % spread at fill 0.3 not at rest after 10 s of settling.
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return radius[a] > radius[b]; });
   pos.assign(3 * static_cast<std::size_t>(n), 0.0);
+  // `mixed`: the region starts as tall as a bed of solid fraction kStartFraction, so the
+  // largest tablets, placed first, spread through all of it; grown from the bottom instead
+  // (!mixed, which packs denser), they line the bottom and the bed starts sorted by size
+  // (2026-12-17 review). The region's volume below a height, on a fixed grid of points.
+  constexpr double kStartFraction = 0.38;
+  double solid = 0;
+  for (double r : radius) solid += 4.0 / 3.0 * 3.141592653589793 * r * r * r;
+  constexpr int kGrid = 48;
+  std::vector<double> heights;
+  for (int a = 0; a < kGrid; ++a)
+    for (int b = 0; b < kGrid; ++b)
+      for (int c = 0; c < kGrid; ++c) {
+        const Vec3 x{rd * (2 * (a + 0.5) / kGrid - 1), rd * (2 * (b + 0.5) / kGrid - 1),
+                     hl * (2 * (c + 0.5) / kGrid - 1)};
+        bool inside = std::hypot(x.x, x.y) <= rd;
+        for (const PlaneDef& p : scene.planes) inside = inside && dot(x - p.point, p.normal) >= 0;
+        if (inside) heights.push_back(-dot(x, g));
+      }
+  std::sort(heights.begin(), heights.end());
+  const double point_volume = 8 * rd * rd * hl / (static_cast<double>(kGrid) * kGrid * kGrid);
+  const std::size_t needed =
+      std::min(heights.size(), static_cast<std::size_t>(solid / kStartFraction / point_volume));
   double h_top = -reach + 2.5 * r_max;
+  if (mixed && needed) h_top = std::max(h_top, heights[needed - 1]);
   int placed = 0;
   for (const int i : order) {
     const double r = radius[i];
@@ -226,8 +249,11 @@ TabletSet make_random_fill(const Scene& scene, int count, std::uint64_t seed) {
   // Tablets of different sizes that no lattice holds: placed by their own sizes instead.
   std::vector<double> by_size;
   int placed_by_size = -1;
-  if (found < count && scene.drum.enabled && r_sd > 0)
-    placed_by_size = place_by_size(scene, radius, r_max, rng, by_size);
+  if (found < count && scene.drum.enabled && r_sd > 0) {
+    placed_by_size = place_by_size(scene, radius, r_max, rng, true, by_size);  // sizes mixed
+    if (placed_by_size < count)  // jammed: from the bottom up, denser but sorted by size
+      placed_by_size = place_by_size(scene, radius, r_max, rng, false, by_size);
+  }
   char tightest[64];
   std::snprintf(tightest, sizeof tightest, "%.3g", spacing);
   const std::string by_size_note =

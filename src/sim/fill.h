@@ -8,7 +8,8 @@
 // lattices), which keeps every pair apart (gap >= 0.02 r_max). Sizes come from a normal
 // distribution when tablets.diameter_std > 0; tablets of different sizes that no lattice holds
 // (a lattice is spaced by the largest) are placed by their own sizes instead, by random
-// sequential addition from the bottom up (place_by_size in fill.cpp). Deterministic for a seed:
+// sequential addition with the sizes mixed through the bed, or, when that jams, from the bottom
+// up (place_by_size in fill.cpp). Deterministic for a seed:
 // the generator is std::mt19937_64 and the distributions are hand-written (portable bits). A drum
 // without end walls is refused (the fill reaches its open ends).
 #pragma once

@@ -131,7 +131,8 @@ TEST(Fill, TheSettledFillFractionFollowsGravity) {
 // instead (random sequential addition from the bottom up): every pair keeps a gap of at least
 // 0.02 r_max (|x_i - x_j| >= r_i + r_j + 0.02 r_max), every tablet that gap inside the drum's
 // cylinder and ends, the radii are those drawn (a spread, within +-2 sigma), the same seed gives
-// the same fill and another seed another one; and the bed settles to rest. Fill 0.6 with a
+// the same fill and another seed another one; sizes are mixed through the bed (not sorted by
+// height); and the bed settles to rest. Fill 0.6 with a
 // 10 % spread (1,822 tablets) is more than random addition holds (~1,330): refused, saying so.
 TEST(Fill, ASizeSpreadNoLatticeHoldsIsPlacedBySize) {
   const Scene scene = load_scene(std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml",
@@ -158,6 +159,16 @@ TEST(Fill, ASizeSpreadNoLatticeHoldsIsPlacedBySize) {
     }
   }
   EXPECT_GE(worst, gap);
+  // Sizes mixed through the bed, not sorted by height: |corr(r, y)| < 0.2 (measured -0.08; the
+  // fill grown from the bottom gave -0.68).
+  double mr = 0, my = 0;
+  for (int i = 0; i < count; ++i) mr += t.radius[i] / count, my += t.pos[3 * i + 1] / count;
+  double sry = 0, srr = 0, syy = 0;
+  for (int i = 0; i < count; ++i) {
+    const double dr = t.radius[i] - mr, dy = t.pos[3 * i + 1] - my;
+    sry += dr * dy, srr += dr * dr, syy += dy * dy;
+  }
+  EXPECT_LT(std::abs(sry / std::sqrt(srr * syy)), 0.2);
   const TabletSet again = make_random_fill(scene, count, 1), other = make_random_fill(scene, count, 2);
   EXPECT_EQ(again.pos, t.pos);
   EXPECT_NE(other.pos, t.pos);
