@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "core/contact_coefficients.h"
 #include "core/error.h"
 #include "core/model.h"
 
@@ -125,24 +126,19 @@ TimeStepInfo resolve_time_step(const Scene& scene, const std::vector<double>& ra
   }
 
   // The dashpots' rates at the peak overlap of an elastic impact at v_ref, for the scene's e and
-  // calibration: normal eta_n / m* = alpha* sqrt(k_n / m*) delta^(1/4); tangential, on the
-  // contact point's effective mass 2 m* / 7 (rolling included), eta_t / (2 m* / 7) with eta_t
-  // = 2 sqrt(5/6) beta sqrt(m* k_t), k_t = 8 G* sqrt(R* delta) (Hertz-Mindlin; ~3.2x the normal
-  // rate at nu = 0.3), or eta_t = eta_n (Tsuji's option; 3.5x).
+  // calibration, from the kernel's own coefficients: normal eta_n / m*; tangential, on the
+  // contact point's effective mass 2 m* / 7 (rolling included), eta_t / (2 m* / 7) (~3.2x the
+  // normal rate for Hertz-Mindlin at nu = 0.3; 3.5x with Tsuji's eta_t = eta_n).
   const DampingCalibration cal = scene.contact.damping_calibration;
   const PairLaw tt_e = make_pair_law(scene.tablet_material, scene.tablet_material,
                                      scene.tablet_material.restitution, 0, cal);
   const PairLaw tw_e = make_pair_law(scene.tablet_material, scene.wall_material,
                                      scene.wall_material.restitution, 0, cal);
   auto rate = [&](const PairLaw& law, double m_star, double r_star) {
-    const double kn = 4.0 / 3.0 * law.e_star * std::sqrt(r_star);
-    const double peak = hertz_peak_overlap(m_star, r_star, law.e_star, info.v_ref);
-    const double eta_n = law.alpha_star * std::sqrt(m_star * kn) * std::pow(peak, 0.25);
-    const double kt = 8 * law.g_star * std::sqrt(r_star * peak);
-    const double eta_t = scene.contact.tangential_damping == TangentialDamping::kTsuji
-                             ? eta_n
-                             : 2 * std::sqrt(5.0 / 6.0) * law.beta_abs * std::sqrt(m_star * kt);
-    return std::max(eta_n / m_star, eta_t / (2 * m_star / 7));
+    const ContactCoefficients c =
+        contact_coefficients(law, scene.contact.tangential_damping, r_star, m_star);
+    const double quart = std::pow(hertz_peak_overlap(m_star, r_star, law.e_star, info.v_ref), 0.25);
+    return std::max(c.eta_n0 * quart / m_star, c.eta_t0 * quart / (2 * m_star / 7));
   };
   info.damping_rate = std::max(rate(tt_e, 0.5 * m, 0.5 * r_min), rate(tw_e, m, r_min));
   const double dt_auto =

@@ -9,6 +9,7 @@
 #pragma once
 #include <cmath>
 
+#include "core/contact_coefficients.h"
 #include "core/model.h"
 #include "core/vec3.h"
 
@@ -24,31 +25,10 @@ struct ContactForce {
   Vec3 tangent;   // tangential part of force on i [N] (for torques)
 };
 
-// The constant part of each coefficient for one pair of bodies; the overlap supplies the rest:
-//   k_n d^{3/2} = kn * d * sqrt(d),        eta_n = eta_n0 * d^{1/4}
-//   k_t = kt0 * sqrt(d),                   eta_t = eta_t0 * d^{1/4}
-struct ContactCoefficients {
-  double kn = 0;      // 4/3 E* sqrt(R*)
-  double eta_n0 = 0;  // alpha* sqrt(m* kn)
-  double kt0 = 0;     // 8 G* sqrt(R*)
-  double eta_t0 = 0;  // Hertz-Mindlin: 2 sqrt(5/6) beta sqrt(m* kt0); Tsuji: eta_n0
-  double mu = 0;
-  double inv_r_min = 0;  // 1 / min(R_i, R_j) (1 / R_i for a wall): overlap ratio for the guard
-};
-
-inline ContactCoefficients contact_coefficients(const PairLaw& law, TangentialDamping damping,
-                                                double r_star, double m_star) {
-  ContactCoefficients c;
-  const double sqrt_r = std::sqrt(r_star);
-  c.kn = 4.0 / 3.0 * law.e_star * sqrt_r;
-  c.eta_n0 = law.alpha_star * std::sqrt(m_star * c.kn);
-  c.kt0 = 8.0 * law.g_star * sqrt_r;
-  c.eta_t0 = damping == TangentialDamping::kTsuji
-                 ? c.eta_n0
-                 : 2.0 * std::sqrt(5.0 / 6.0) * law.beta_abs * std::sqrt(m_star * c.kt0);
-  c.mu = law.mu;
-  return c;
-}
+// The per-pair constants (ContactCoefficients, contact_coefficients) live in
+// core/contact_coefficients.h: the automatic time step reads the dashpots from them too.
+using drumsim::ContactCoefficients;
+using drumsim::contact_coefficients;
 
 // n: unit normal from i towards j (or the wall); delta > 0: overlap, sqrt_d = delta^{1/2},
 // quart_d = delta^{1/4}; vr: velocity of i's contact point relative to j's; hist: tangential
