@@ -64,7 +64,26 @@ struct Model {
 
   double dt = 1e-4;  // [s]
 
-  int wall_count() const { return 3 + static_cast<int>(planes.size()); }
+  // Wall slots per tablet (contact histories, initial_contacts.csv): 0 = the cylinder, 1 = the
+  // end wall z = -L/2, 2 = the end wall z = +L/2, 3 + k = plane k.
+  static constexpr int kCylinder = 0, kEndLow = 1, kEndHigh = 2, kFirstPlane = 3;
+  int wall_count() const { return kFirstPlane + static_cast<int>(planes.size()); }
+  // Whether wall slot w exists in this scene (no drum: no cylinder or ends; open ends: none).
+  bool has_wall(int w) const {
+    if (w >= kFirstPlane) return w < wall_count();
+    return drum_enabled && (w == kCylinder || end_walls != EndWalls::kNone);
+  }
+  // How far a tablet of radius r centred at x reaches into (> 0) or stays clear of (< 0) wall
+  // slot w, which has_wall(w).
+  double wall_overlap(int w, const double* x, double r) const {
+    if (w >= kFirstPlane) {
+      const PlaneDef& p = planes[w - kFirstPlane];
+      return r - ((x[0] - p.point.x) * p.normal.x + (x[1] - p.point.y) * p.normal.y +
+                  (x[2] - p.point.z) * p.normal.z);
+    }
+    if (w == kCylinder) return std::hypot(x[0], x[1]) + r - drum_radius;
+    return (w == kEndLow ? -x[2] : x[2]) + r - drum_half_length;
+  }
 };
 
 // Where a tablet centred at x is against the drum (the backends' guards): inside, through its

@@ -13,20 +13,9 @@ OverlapScan OverlapScanner::scan(const Model& m, const double* pos) {
   const int n = m.n;
 
   // Walls: cylinder, end walls, planes.
-  for (int i = 0; i < n; ++i) {
-    const double* x = &pos[3 * i];
-    const double r = m.radius[i];
-    if (m.drum_enabled) {
-      note((std::hypot(x[0], x[1]) + r - m.drum_radius) / r, i, -1);
-      if (m.end_walls != EndWalls::kNone)
-        note((std::abs(x[2]) + r - m.drum_half_length) / r, i, -1);
-    }
-    for (const PlaneDef& p : m.planes) {
-      const double d = (x[0] - p.point.x) * p.normal.x + (x[1] - p.point.y) * p.normal.y +
-                       (x[2] - p.point.z) * p.normal.z;
-      note((r - d) / r, i, -1);
-    }
-  }
+  for (int i = 0; i < n; ++i)
+    for (int w = 0; w < m.wall_count(); ++w)
+      if (m.has_wall(w)) note(m.wall_overlap(w, &pos[3 * i], m.radius[i]) / m.radius[i], i, -1);
 
   // Pairs: cells of one largest diameter over the bounding box, sorted by counting.
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};

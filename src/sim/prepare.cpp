@@ -99,14 +99,10 @@ ContactCheck contact_gap(const Model& m, const TabletSet& t) {
       const double* y = &t.pos[3 * static_cast<std::size_t>(other)];
       gap = std::hypot(x[0] - y[0], x[1] - y[1], x[2] - y[2]) - r - t.radius[other];
       tol += 1e-6 * t.radius[other];
-    } else if (other >= 3) {
-      const PlaneDef& p = m.planes[other - 3];
-      gap = dot(Vec3{x[0], x[1], x[2]} - p.point, p.normal) - r;
-    } else if (!m.drum_enabled || (other > 0 && m.end_walls == EndWalls::kNone)) {
+    } else if (!m.has_wall(other)) {
       return "the scene has no such wall";
     } else {
-      gap = other == 0 ? m.drum_radius - std::hypot(x[0], x[1]) - r
-                       : m.drum_half_length - (other == 1 ? -x[2] : x[2]) - r;
+      gap = -m.wall_overlap(other, x, r);
     }
     if (gap <= tol) return "";
     char why[200];

@@ -60,8 +60,10 @@ using dem::ContactForce;
 using dem::contact_coefficients;
 using dem::hertz_mindlin;
 
-// Wall slots per tablet: 0 = cylinder, 1 = end wall z = -L/2, 2 = end wall z = +L/2, 3.. planes.
-constexpr int kCylinder = 0, kEndLow = 1, kEndHigh = 2, kFirstPlane = 3;
+// Wall slots per tablet (Model's): 0 = cylinder, 1 = end wall z = -L/2, 2 = end wall z = +L/2,
+// 3.. planes.
+constexpr int kCylinder = Model::kCylinder, kEndLow = Model::kEndLow, kEndHigh = Model::kEndHigh,
+              kFirstPlane = Model::kFirstPlane;
 // Per-tablet arrays of doubles the backend renumbers at a build (DemBackend::per_tablet_arrays).
 constexpr std::size_t kTabletArrays = 11;
 
