@@ -552,6 +552,17 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
   // Runs: point x backend x seed.
   for (int k = 0; k < static_cast<int>(st.points.size()); ++k) {
     const StudyPoint& p = st.points[k];
+    // The step of the point's smallest tablet (the same for every backend and seed): a size
+    // distribution's (truncated at -2 sigma) sets it (--list showed one size's steps for every
+    // spread; walkthrough).
+    const TabletsDef& tab = p.scene.tablets;
+    double dt = 0;
+    try {
+      dt = resolve_time_step(p.scene, {0.5 * (tab.diameter - 2 * tab.diameter_std)}, 0.0).dt;
+    } catch (const InputError& e) {  // (a user dt the smallest possible tablet cannot take)
+      throw InputError(p.where + ": its smallest tablets (-2 sigma): " + e.what());
+    }
+    const double cost = static_cast<double>(tab.count) * std::round(p.scene.simulation.duration / dt);
     for (const std::string& b : p.backends)
       for (std::uint64_t seed : st.seeds) {
         StudyRun run;
@@ -561,17 +572,7 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
         run.scene = p.scene;
         run.scene.simulation.seed = seed;
         run.dir = "runs/" + p.id + "/" + b + "-seed" + std::to_string(seed);
-        // The step of the smallest tablet: a size distribution's (truncated at -2 sigma) sets
-        // it (--list showed one size's steps for every spread; walkthrough).
-        const TabletsDef& tab = run.scene.tablets;
-        double dt = 0;
-        try {
-          dt = resolve_time_step(run.scene, {0.5 * (tab.diameter - 2 * tab.diameter_std)}, 0.0).dt;
-        } catch (const InputError& e) {  // (a user dt the smallest possible tablet cannot take)
-          throw InputError(p.where + ": its smallest tablets (-2 sigma): " + e.what());
-        }
-        run.cost = static_cast<double>(run.scene.tablets.count) *
-                   std::round(run.scene.simulation.duration / dt);
+        run.cost = cost;
         st.runs.push_back(std::move(run));
       }
   }
