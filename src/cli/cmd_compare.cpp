@@ -1,6 +1,6 @@
 // drumsim compare SCENE --backends dem,bullet [--seeds K] [--out DIR] [--set k=v]...
 // Per seed (scene seed + k): one prepare(), so every backend starts from the identical settled
-// packing; each backend then runs through run_job into DIR/<backend>/seed<k>/. Afterwards the
+// packing; each backend then runs through run_job into DIR/<backend>/seed<seed>/. Afterwards the
 // bounce checks run per backend and compare.md / compare.csv / compare.json are written.
 #include <algorithm>
 #include <atomic>
@@ -96,6 +96,12 @@ void check_compare_out(const std::string& out) {
     throw InputError("--out " + out + ": not empty and not an earlier compare's directory; "
                      "choose another");
 }
+// A run's directory in the compare's: named by the seed itself (seed 1 in dem/seed1), as a
+// sweep names its runs (<backend>-seed<seed>).
+std::string seed_dir(const std::string& backend, std::uint64_t seed) {
+  return backend + "/seed" + std::to_string(seed);
+}
+
 // The earlier compare's report and the run directories it lists (once this one is accepted).
 void remove_earlier_compare(const std::string& out) {
   namespace fs = std::filesystem;
@@ -106,7 +112,7 @@ void remove_earlier_compare(const std::string& out) {
   if (j.is_object() && j.contains("runs") && j["runs"].is_array())
     for (const auto& run : j["runs"]) {
       if (!run.is_object() || !run.contains("dir") || !run["dir"].is_string()) continue;
-      // <backend>/seed<k>, as compare writes it: nothing absolute or with "..", never outside.
+      // <backend>/seed<seed>, as compare writes it: nothing absolute or with "..", never outside.
       const fs::path rel(run["dir"].get<std::string>());
       if (rel.is_absolute() || rel.empty() ||
           std::any_of(rel.begin(), rel.end(), [](const fs::path& p) { return p == ".."; }))
@@ -208,7 +214,7 @@ Command add_compare_command(CLI::App& app) {
                 nlohmann::json stub = {{"incomplete", true}, {"runs", nlohmann::json::array()}};
                 for (const std::string& b : backends)
                   for (int s = 0; s < a->seeds; ++s)
-                    stub["runs"].push_back({{"dir", b + "/seed" + std::to_string(s)}});
+                    stub["runs"].push_back({{"dir", seed_dir(b, base.simulation.seed + s)}});
                 write_file_atomic(out + "/compare.json", stub.dump(2) + "\n");
                 undo.disarm();
               }
@@ -218,7 +224,7 @@ Command add_compare_command(CLI::App& app) {
                 rec.backend = b;
                 rec.seed_index = k;
                 rec.seed = scene.simulation.seed;
-                rec.dir = b + "/seed" + std::to_string(k);
+                rec.dir = seed_dir(b, scene.simulation.seed);
                 JobOptions o;
                 o.backend = b;
                 o.out_dir = out + "/" + rec.dir;
@@ -236,8 +242,8 @@ Command add_compare_command(CLI::App& app) {
                 } catch (const std::exception& e) {
                   rec.error = e.what();
                   failed = true;
-                  std::fprintf(stderr, "\ndrumsim: %s seed %d failed: %s\n", b.c_str(), k,
-                               e.what());
+                  std::fprintf(stderr, "\ndrumsim: %s seed %llu failed: %s\n", b.c_str(),
+                               static_cast<unsigned long long>(scene.simulation.seed), e.what());
                 }
                 std::error_code ec;  // a run whose setup was refused leaves no directory
                 rec.dir_kept = std::filesystem::exists(o.out_dir, ec);

@@ -45,11 +45,16 @@ int run(const std::string& args) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// Seed k's run (k = 0, 1 of the small drum's seeds 1, 2): named by the seed, as sweeps do.
+fs::path seed_dir(const fs::path& dir, const std::string& backend, int k) {
+  return dir / backend / ("seed" + std::to_string(k + 1));
+}
+
 void check_files(const fs::path& dir) {
   for (const char* f : {"compare.md", "compare.csv", "compare.json"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   for (const std::string& b : kBackends)
-    for (int k : {0, 1}) EXPECT_TRUE(fs::exists(dir / b / ("seed" + std::to_string(k)) / "summary.json"));
+    for (int k : {0, 1}) EXPECT_TRUE(fs::exists(seed_dir(dir, b, k) / "summary.json"));
 }
 
 void check_json(const fs::path& dir) {
@@ -80,8 +85,8 @@ void check_json(const fs::path& dir) {
   for (const std::string& key : kMetrics)
     for (const std::string& b : kBackends)
       for (int k : {0, 1}) {
-        const json s =
-            json::parse(read_text(dir / b / ("seed" + std::to_string(k)) / "summary.json"));
+        const json s = json::parse(read_text(seed_dir(dir, b, k) / "summary.json"));
+        EXPECT_EQ(s["seed"], k + 1) << "the directory is named by the seed";
         if (s.contains(key) && s[key].is_number() && key != "particle_steps_per_s") {
           EXPECT_DOUBLE_EQ(metrics[key]["backends"][b]["values"][k].get<double>(),
                            s[key].get<double>())
@@ -232,7 +237,7 @@ TEST(CompareCli, InterruptedComparesSayWhatHappened) {
   pid = drumsim::test::spawn_drumsim({"compare", scene, "--backends", "dem", "--out", dir.string(),
                                       "--set", "simulation.settle=0.05", "--set",
                                       "simulation.duration=60", "-q"});
-  wait_for(dir / "dem" / "seed0" / "trajectory.csv.tmp");
+  wait_for(dir / "dem" / "seed1" / "trajectory.csv.tmp");
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   kill(pid, SIGINT);
   EXPECT_EQ(drumsim::test::wait_exit(pid), 130);
@@ -247,7 +252,7 @@ TEST(CompareCli, InterruptedComparesSayWhatHappened) {
   pid = drumsim::test::spawn_drumsim({"compare", scene, "--backends", "dem", "--out", dir.string(),
                                       "--set", "simulation.settle=0.05", "--set",
                                       "simulation.duration=60", "-q"});
-  wait_for(dir / "dem" / "seed0" / "trajectory.csv.tmp");
+  wait_for(dir / "dem" / "seed1" / "trajectory.csv.tmp");
   kill(pid, SIGKILL);
   EXPECT_EQ(drumsim::test::wait_exit(pid), 128 + SIGKILL);
   const auto again = drumsim::test::run_drumsim(
@@ -257,7 +262,7 @@ TEST(CompareCli, InterruptedComparesSayWhatHappened) {
   fs::remove_all(dir);
 }
 
-// --out onto an earlier compare replaces its report and runs (the old seed1/ stayed beside a
+// --out onto an earlier compare replaces its report and runs (the old seed2/ stayed beside a
 // report of one seed); a user's non-empty directory or a run's is refused, untouched.
 TEST(CompareCli, ReusingADirectoryReplacesAnEarlierCompareOnly) {
   const fs::path dir =
@@ -272,10 +277,11 @@ TEST(CompareCli, ReusingADirectoryReplacesAnEarlierCompareOnly) {
   ASSERT_EQ(frames.code, 0) << frames.output;
   EXPECT_NE(frames.output.find("compare runs draw no frames without --frames"), std::string::npos)
       << frames.output;
-  ASSERT_TRUE(fs::exists(dir / "dem" / "seed1"));
+  // Directories are named by the seed (the scene's is 1): seed1 and seed2.
+  ASSERT_TRUE(fs::exists(dir / "dem" / "seed2"));
   ASSERT_EQ(run(base + dir.string() + " --seeds 1"), 0);
-  EXPECT_TRUE(fs::exists(dir / "dem" / "seed0" / "summary.json"));
-  EXPECT_FALSE(fs::exists(dir / "dem" / "seed1"));
+  EXPECT_TRUE(fs::exists(dir / "dem" / "seed1" / "summary.json"));
+  EXPECT_FALSE(fs::exists(dir / "dem" / "seed2"));
   const fs::path mine = dir.string() + "_mine";
   fs::remove_all(mine);
   fs::create_directories(mine);
