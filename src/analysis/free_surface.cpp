@@ -135,18 +135,29 @@ SteadyState detect_steady_state(std::span<const double> t, std::span<const doubl
     if (ts[k] >= t_q) sum += as[k], ++cnt;
   out.final_mean_deg = sum / cnt;
 
-  // Centred moving average via prefix sums; scan back for the last excursion from the band.
+  // Centred moving average via prefix sums, only where the whole window lies inside the series
+  // (a window cut by the series' ends averages fewer samples and swung out of the band at the
+  // last sample: a 100 rpm run whose 1 s means stay within 1.6 deg was "not steady", 2026-12-17
+  // review); scan back for the last excursion from the band.
   std::vector<double> prefix(n + 1, 0.0);
   for (std::size_t k = 0; k < n; ++k) prefix[k + 1] = prefix[k] + as[k];
-  std::size_t lo = 0, hi = 0, first_ok = 0;
+  const double half = 0.5 * std::max(smoothing, 0.0);
+  const double slack = 1e-9 * std::max(1.0, t_end - ts.front());  // sample times' rounding
+  std::size_t lo = 0, hi = 0, first_ok = n, last_tested = n;
   for (std::size_t k = 0; k < n; ++k) {
-    while (ts[lo] < ts[k] - 0.5 * smoothing) ++lo;
-    while (hi < n && ts[hi] <= ts[k] + 0.5 * smoothing) ++hi;
+    if (ts[k] - half < ts.front() - slack || ts[k] + half > t_end + slack) continue;
+    while (ts[lo] < ts[k] - half) ++lo;
+    while (hi < n && ts[hi] <= ts[k] + half) ++hi;
     const double smooth = (prefix[hi] - prefix[lo]) / static_cast<double>(hi - lo);
+    if (first_ok == n) first_ok = k;  // the first tested sample
     if (std::abs(smooth - out.final_mean_deg) > tolerance) first_ok = k + 1;
+    last_tested = k;
   }
-  // Steady only if the band holds over at least the last quarter.
-  out.steady = first_ok < n && ts[first_ok] <= t_q;
+  // Steady only if the band holds from a sample at or before the last quarter through the last
+  // tested one, and the test reaches into the last quarter: a run shorter than about twice the
+  // window cannot tell (a 1.5 s run with a 2.4 s window was "steady from 0").
+  out.steady = last_tested < n && ts[last_tested] >= t_q && first_ok <= last_tested &&
+               ts[first_ok] <= t_q;
   const double from = out.steady ? ts[first_ok] : t_q;
   if (out.steady) out.after_s = from;
 

@@ -50,9 +50,11 @@ Vec3 surface_center(const DrumGeometry& drum, double slope, double offset, doubl
 Vec3 surface_inward_normal(const DrumGeometry& drum, double slope);
 
 // Steady state of a repose-angle series: the final mean is the mean over the last quarter of
-// the series; the angle, smoothed by a centred moving average `smoothing_s` wide, must stay
-// within +-tolerance of it from `after_s` on, and `after_s` must leave at least that last quarter
-// (otherwise: not steady). Non-finite samples are skipped.
+// the series; the angle, smoothed by a centred moving average `smoothing_s` wide (tested only
+// where the whole window lies inside the series), must stay within +-tolerance of it from
+// `after_s` on, `after_s` must leave at least that last quarter, and the tested samples must
+// reach into it (a series shorter than about twice the window is not steady: it cannot tell).
+// Non-finite samples are skipped.
 struct SteadyState {
   bool steady = false;
   double after_s = NAN;        // first time from which the smoothed angle stays in the band

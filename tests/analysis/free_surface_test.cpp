@@ -121,6 +121,35 @@ TEST(SteadyState, ExponentialRiseThenSteady) {
   EXPECT_NEAR(s.angle_std_deg, 0.5 / std::sqrt(2), 0.05);  // the sine's rms
 }
 
+// A last short avalanche (4 deg below for the last 0.3 s of 10 s): the centred average whose
+// window the series' end cuts off (0.6 s of the 1.2) fell 2 deg below, outside the 1 deg band
+// of the final mean (30 - 4 x 0.3 / 2.5 = 29.52), and the run was not steady; the whole windows
+// stay within 30 - 4 x 0.3 / 1.2 = 29.0, 0.52 from it.
+TEST(SteadyState, AWindowCutByTheEndIsNotTested) {
+  std::vector<double> t, a;
+  for (int k = 0; k <= 5000; ++k) {
+    const double tk = k * 0.002;
+    t.push_back(tk);
+    a.push_back(tk > 10 - 0.3 ? 26.0 : 30.0);
+  }
+  const SteadyState s = detect_steady_state(t, a, 1.0, 1.2);
+  EXPECT_TRUE(s.steady);
+  EXPECT_NEAR(s.after_s, 0.6, 0.01);  // the first whole window's centre
+  EXPECT_NEAR(s.final_mean_deg, 30 - 4 * 0.3 / 2.5, 0.01);
+}
+
+// A run shorter than twice the window cannot tell: a constant angle over 1.5 s with the default
+// scene's 2.4 s window was "steady from 0".
+TEST(SteadyState, ASeriesShorterThanTwiceTheWindowIsNotSteady) {
+  std::vector<double> t, a;
+  for (int k = 0; k <= 750; ++k) t.push_back(k * 0.002), a.push_back(22.0);
+  EXPECT_FALSE(detect_steady_state(t, a, 1.0, 2.4).steady);
+  EXPECT_FALSE(detect_steady_state(t, a, 1.0, 1.0).steady);  // tests [0.5, 1.0] only
+  const SteadyState s = detect_steady_state(t, a, 1.0, 0.7);  // reaches t_q = 1.125
+  EXPECT_TRUE(s.steady);
+  EXPECT_NEAR(s.angle_deg, 22.0, 1e-12);
+}
+
 TEST(SteadyState, DriftIsNotSteady) {
   std::vector<double> t, a;
   for (int k = 0; k <= 1000; ++k) t.push_back(k * 0.01), a.push_back(3 * k * 0.01);
