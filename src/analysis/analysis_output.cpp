@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <utility>
 
 #include "io/atomic_file.h"
 
@@ -105,6 +107,16 @@ void add_analysis_summary(const CoatingAnalysis& a, const CoatingReport& r, nloh
   j["cov_exponent"] = num(r.cov_fit.exponent);
   j["time_to_cov_10pct_s"] = num(r.time_to_cov_10pct_s);
   j["time_to_cov_5pct_s"] = num(r.time_to_cov_5pct_s);
+  // What the fit says beyond the limit, and why a time is null (a user saw two nulls and no
+  // reason, 2026-12-17 review).
+  j["time_to_cov_10pct_extrapolated_s"] = num(r.cov_fit.x_at_unlimited(0.10));
+  j["time_to_cov_5pct_extrapolated_s"] = num(r.cov_fit.x_at_unlimited(0.05));
+  std::string why;
+  for (const auto& [target, name] : {std::pair{0.10, "10 %"}, std::pair{0.05, "5 %"}}) {
+    const std::string reason = r.cov_fit.why_no_x_at(target);
+    if (!reason.empty()) why += (why.empty() ? "" : "; ") + std::string(name) + ": " + reason;
+  }
+  j["time_to_cov_null_reason"] = why.empty() ? nlohmann::json() : nlohmann::json(why);
   j["fraction_never_sprayed"] = num(s.fraction_never_sprayed);
   j["spray_center"] =
       r.window_samples > r.samples_without_zone ? vec(r.spray_center_mean) : nlohmann::json();

@@ -1,6 +1,7 @@
 #include "analysis/events.h"
 
 #include <algorithm>
+#include <cstdio>
 
 namespace drumsim {
 
@@ -118,10 +119,33 @@ CoatingStats coating_stats(const EventCounter& c) {
   return st;
 }
 
-double PowerLawFit::x_at(double target) const {
+double PowerLawFit::x_at_unlimited(double target) const {
   if (!ok || !(exponent < 0) || !(r2 >= kMinR2) || !(target > 0)) return NAN;
-  const double x = std::pow(target / prefactor, 1.0 / exponent);
+  return std::pow(target / prefactor, 1.0 / exponent);
+}
+
+double PowerLawFit::x_at(double target) const {
+  const double x = x_at_unlimited(target);
   return x <= kMaxExtrapolation * to ? x : NAN;
+}
+
+std::string PowerLawFit::why_no_x_at(double target) const {
+  char text[192];
+  if (!ok) return "no fit (too few samples with a CoV in the fitted range)";
+  if (!(exponent < 0)) {
+    std::snprintf(text, sizeof text, "the fitted CoV does not fall (exponent %.3g)", exponent);
+  } else if (!(r2 >= kMinR2)) {
+    std::snprintf(text, sizeof text, "the fit describes the data poorly (r^2 = %.2f < %.2g)", r2,
+                  kMinR2);
+  } else if (const double x = x_at_unlimited(target); !(x <= kMaxExtrapolation * to)) {
+    std::snprintf(text, sizeof text,
+                  "the fit reaches it only at %.3g s, %.0f times the fitted range's end (limit "
+                  "%.0f)",
+                  x, x / to, kMaxExtrapolation);
+  } else {
+    return "";
+  }
+  return text;
 }
 
 PowerLawFit fit_power_law(std::span<const double> x, std::span<const double> y, double from,

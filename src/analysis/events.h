@@ -15,6 +15,7 @@
 #pragma once
 #include <cmath>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "core/blob.h"
@@ -81,6 +82,10 @@ struct PowerLawFit {
   // and x is within kMaxExtrapolation times the fitted range's end (a 3 s run gave 16 years).
   static constexpr double kMinR2 = 0.9, kMaxExtrapolation = 1000;
   double x_at(double target) const;
+  // The same without the extrapolation limit: what the fit says, however far out.
+  double x_at_unlimited(double target) const;
+  // Why x_at(target) is NaN, for a user ("" when it is not).
+  std::string why_no_x_at(double target) const;
 };
 PowerLawFit fit_power_law(std::span<const double> x, std::span<const double> y, double from,
                           double to, int points = 50);

@@ -195,6 +195,7 @@ Command add_analyze_command(CLI::App& app) {
         undo.disarm();
         warn_if_nothing_sprayed(summary);  // (run warned, analyze of the same run did not)
         if (!a->quiet) {
+          print_results(summary);
           // The widest spacing, not the mean: a run's last frame comes early when the interval
           // does not divide the run, and pulled the mean below the threshold (2026-12-17 review).
           const double interval = widest;

@@ -131,6 +131,7 @@ Command add_run_command(CLI::App& app) {
                            "run; alpha_trace.csv has none of them\n",
                            s["alpha_trace_missing_ids"].dump().c_str());
             warn_if_nothing_sprayed(s);
+            if (!a->quiet) print_results(s);
             if (!a->quiet)
               std::fprintf(stderr, "drumsim: wrote %s/summary.json (%.3g M particle-steps/s)\n",
                            o.out_dir.c_str(), s["particle_steps_per_s"].get<double>() * 1e-6);

@@ -491,13 +491,64 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   return summary;
 }
 
+namespace {
+// A summary's number, or NaN when the key is absent or null.
+double summary_number(const nlohmann::json& s, const char* key) {
+  const auto it = s.find(key);
+  return it != s.end() && it->is_number() ? it->get<double>() : NAN;
+}
+}  // namespace
+
+void print_results(const nlohmann::json& s) {
+  const auto number = [&s](const char* key) { return summary_number(s, key); };
+  if (!s.contains("analysis_samples") || !s.contains("surface_time_mean_s")) return;
+  const auto g = [](double v, const char* unit) {
+    if (!std::isfinite(v)) return std::string("n/a");
+    char text[48];
+    std::snprintf(text, sizeof text, "%.3g%s", v, unit);
+    return std::string(text);
+  };
+  std::fprintf(stderr,
+               "drumsim: results over %s from t = %s (%.0f tablets; docs/analysis.md):\n"
+               "  surface time T_s      %s per tablet (mean), sigma %s over tablets, CoV %s\n"
+               "  never sprayed         %s of the tablets\n"
+               "  circulation time T_c  %s (mean over the %.0f tablets with 2+ passes)\n",
+               g(number("analysis_window_s"), " s").c_str(),
+               g(number("analysis_start_s"), " s").c_str(), number("n_tablets"),
+               g(number("surface_time_mean_s"), " s").c_str(),
+               g(number("surface_time_std_s"), " s").c_str(), g(number("cov"), "").c_str(),
+               g(100 * number("fraction_never_sprayed"), " %").c_str(),
+               g(number("circulation_time_mean_s"), " s").c_str(),
+               number("tablets_with_2plus_events"));
+  const bool steady = s.value("steady", false);
+  std::fprintf(stderr, "  repose angle          %s (%s)\n",
+               g(number("repose_angle_deg"), " deg").c_str(),
+               steady ? ("steady from " + g(number("steady_after_s"), " s")).c_str()
+                      : "not steady by the test: the last quarter's mean");
+  const double b = number("cov_exponent"), reached = number("cov_10pct_reached_s");
+  const double at = number("time_to_cov_10pct_s");
+  const double far = number("time_to_cov_10pct_extrapolated_s");
+  std::string when;
+  if (std::isfinite(reached)) {
+    when = "reached 10 % after " + g(reached, " s");
+  } else if (std::isfinite(at)) {
+    when = "10 % after " + g(at, " s") + " by the fit";
+  } else if (std::isfinite(far)) {
+    when = "10 % only after " + g(far, " s") + " by the fit, " +
+           g(far / number("analysis_window_s"), "") + " times this run: an extrapolation";
+  } else {
+    const auto why = s.find("time_to_cov_null_reason");  // a string, or null
+    when = "no time to 10 %: " +
+           (why != s.end() && why->is_string() ? why->get<std::string>() : std::string("no fit"));
+  }
+  std::fprintf(stderr, "  CoV over time         ~ tau^%s (fit r^2 %s); %s\n", g(b, "").c_str(),
+               g(number("cov_fit_r2"), "").c_str(), when.c_str());
+}
+
 // A run whose statistics are empty says why on stderr (even with --quiet): no sample had a
 // zone (the free-surface fit found no bed), or the zone never caught a tablet.
 void warn_if_nothing_sprayed(const nlohmann::json& s) {
-  const auto number = [&s](const char* key) {
-    const auto it = s.find(key);  // a number, or null
-    return it != s.end() && it->is_number() ? it->get<double>() : NAN;
-  };
+  const auto number = [&s](const char* key) { return summary_number(s, key); };
   const double samples = number("analysis_samples");
   if (samples > 0 && number("samples_without_zone") == samples) {
     std::fprintf(stderr,

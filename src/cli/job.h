@@ -90,4 +90,9 @@ void refuse_other_output(const std::string& out, const std::string& command);
 // warning on stderr saying why, also with --quiet. For run and analyze alike.
 void warn_if_nothing_sprayed(const nlohmann::json& summary);
 
+// The run's statistics in a few lines for a reader (stderr): surface time and its spread, the
+// unsprayed fraction, circulation time, repose angle, and how CoV falls with time. Nothing when
+// the summary has no analysis. For run and analyze alike (not with --quiet).
+void print_results(const nlohmann::json& summary);
+
 }  // namespace drumsim

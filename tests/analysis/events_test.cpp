@@ -111,10 +111,18 @@ TEST(PowerLaw, RecoversExponentAndTargetTimes) {
   // Not beyond 1000 times the fitted range (here 10): 0.025 -> 6400, 0.01 -> 40000.
   EXPECT_NEAR(f.x_at(0.025), 6400.0, 1e-6);
   EXPECT_TRUE(std::isnan(f.x_at(0.01)));
+  EXPECT_NEAR(f.x_at_unlimited(0.01), 40000.0, 1e-5);  // what the fit says, reported apart
+  EXPECT_EQ(f.why_no_x_at(0.025), "");
+  EXPECT_NE(f.why_no_x_at(0.01).find("only at 4e+04 s, 4000 times"), std::string::npos)
+      << f.why_no_x_at(0.01);
   EXPECT_GE(f.points, 40);
   // A rising curve has no time to reach a lower target.
   for (double& v : y) v = 1 / v;
-  EXPECT_TRUE(std::isnan(fit_power_law(x, y, 2.0, 10.0).x_at(0.1)));
+  const PowerLawFit rising = fit_power_law(x, y, 2.0, 10.0);
+  EXPECT_TRUE(std::isnan(rising.x_at(0.1)));
+  EXPECT_TRUE(std::isnan(rising.x_at_unlimited(0.1)));
+  EXPECT_NE(rising.why_no_x_at(0.1).find("does not fall (exponent 0.5)"), std::string::npos)
+      << rising.why_no_x_at(0.1);
   // Nor does a fit that does not describe the data: a faint fall under noise (r^2 well below
   // 0.9) extrapolated to 1e44 s.
   for (int k = 0; k < 5000; ++k) y[k] = 1.5 - 1e-4 * x[k] + (k % 2 ? 0.05 : -0.05);
@@ -123,6 +131,10 @@ TEST(PowerLaw, RecoversExponentAndTargetTimes) {
   EXPECT_LT(noisy.exponent, 0.0);
   EXPECT_LT(noisy.r2, PowerLawFit::kMinR2);
   EXPECT_TRUE(std::isnan(noisy.x_at(0.1)));
+  EXPECT_TRUE(std::isnan(noisy.x_at_unlimited(0.1)));
+  EXPECT_NE(noisy.why_no_x_at(0.1).find("describes the data poorly (r^2 = "), std::string::npos)
+      << noisy.why_no_x_at(0.1);
+  EXPECT_NE(PowerLawFit{}.why_no_x_at(0.1).find("no fit"), std::string::npos);
 }
 
 }  // namespace

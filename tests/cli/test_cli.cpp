@@ -552,6 +552,33 @@ TEST(Cli, BadOptionExitsTwo) {
   EXPECT_FALSE(fs::exists(d / "o"));
 }
 
+// A run ends with its statistics on stderr (a user read only "wrote summary.json"), the same
+// numbers as the summary's; --quiet keeps it quiet.
+TEST(Cli, ARunPrintsItsResults) {
+  const fs::path d = scratch("results");
+  const std::string args = "run " + std::string(DRUMSIM_SOURCE_DIR) +
+                           "/scenes/small_drum.toml --set simulation.settle=0.2 "
+                           "--set simulation.duration=1.0 --out ";
+  const Result r = drumsim(args + (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(d / "out" / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  auto g = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", v);
+    return std::string(text);
+  };
+  for (const std::string& line :
+       {"surface time T_s      " + g(s["surface_time_mean_s"]) + " s per tablet (mean), sigma " +
+            g(s["surface_time_std_s"]) + " s over tablets, CoV " + g(s["cov"]),
+        "never sprayed         " + g(100 * s["fraction_never_sprayed"].get<double>()) + " %",
+        "repose angle          " + g(s["repose_angle_deg"]) + " deg"})
+    EXPECT_NE(r.output.find(line), std::string::npos) << line << "\n" << r.output;
+  const Result quiet = drumsim(args + (d / "quiet").string() + " --quiet");
+  ASSERT_EQ(quiet.code, 0) << quiet.output;
+  EXPECT_EQ(quiet.output.find("surface time"), std::string::npos) << quiet.output;
+}
+
 TEST(Cli, ShortRunWritesEveryOutput) {
   const fs::path d = scratch("ok");
   const Result r =
