@@ -314,6 +314,13 @@ void remove_earlier_outputs(const std::string& dir, bool keep_deck) {
     fs::remove(dir + "/" + f, ec);  // (not f.tmp: this run's own are open by now)
   }
   fs::remove_all(dir + "/frames", ec);
+  // What `drumsim analyze` and `drumsim render` made of the earlier run, by their default names
+  // (analysis/, render_<camera>/, render_<camera>_<colours>_t<time>.png): they describe it.
+  fs::remove_all(dir + "/analysis", ec);
+  std::vector<fs::path> renders;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().filename().string().rfind("render_", 0) == 0) renders.push_back(it->path());
+  for (const fs::path& p : renders) fs::remove_all(p, ec);
   // An exported or run deck (a DEM run left it); LIGGGHTS' own init has just replaced it.
   if (!keep_deck) fs::remove_all(dir + "/liggghts", ec);
 }
@@ -475,7 +482,9 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   summary["interrupted"] = stats.interrupted;
   summary["settled"] = prepared.settle.performed;
   summary["settle_time_s"] = prepared.settle.time;
-  summary["settle_at_rest"] = prepared.settle.at_rest;
+  // (null without a settling: "false" read as "not at rest")
+  summary["settle_at_rest"] =
+      prepared.settle.performed ? nlohmann::json(prepared.settle.at_rest) : nlohmann::json();
   summary["settle_wall_s"] = prepared.settle.wall_s;
   summary["settled_fill_fraction"] =
       prepared.settle.performed ? prepared.settle.fill_fraction : bed_fill_fraction(model, prepared.state);

@@ -429,11 +429,24 @@ TEST(Cli, ARunIntoAnEarlierRunsDirectoryRemovesItsOutputs) {
   ASSERT_EQ(drumsim(run).code, 0);
   ASSERT_TRUE(fs::exists(d / "out" / "trajectory.csv"));
   write(d / "out" / "notes.txt", "mine\n");
+  // What analyze and render made of it, by their default names, describe it too.
+  ASSERT_EQ(drumsim("analyze -q " + (d / "out" / "trajectory.csv").string() + " --scene " +
+                    (d / "out" / "scene.resolved.toml").string())
+                .code,
+            0);
+  ASSERT_TRUE(fs::exists(d / "out" / "analysis" / "summary.json"));
+  fs::create_directories(d / "out" / "render_end");
+  write(d / "out" / "render_end_coating_t0.05.png", "png\n");
+  write(d / "out" / "renders.txt", "mine too\n");
   const Result again = drumsim(run + " --set output.trajectory_interval=0");
   ASSERT_EQ(again.code, 0) << again.output;
   EXPECT_FALSE(fs::exists(d / "out" / "trajectory.csv"));
+  EXPECT_FALSE(fs::exists(d / "out" / "analysis"));
+  EXPECT_FALSE(fs::exists(d / "out" / "render_end"));
+  EXPECT_FALSE(fs::exists(d / "out" / "render_end_coating_t0.05.png"));
   EXPECT_TRUE(fs::exists(d / "out" / "summary.json"));
   EXPECT_EQ(read_text(d / "out" / "notes.txt"), "mine\n");
+  EXPECT_EQ(read_text(d / "out" / "renders.txt"), "mine too\n");
 }
 
 // Standard output that cannot be written (a full disk) is an error, not exit 0.
