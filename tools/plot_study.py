@@ -9,13 +9,18 @@ run's alpha_trace.csv and cov.csv, and writes
   SWEEP_DIR/plots/<metric>_<series>.png  T_s, sigma (Fig. 4), T_c (Fig. 5; also debounced when
                                          analysis.debounce > 0), repose angle against
                                          the series' x axis, one curve per value of its second
-                                         axis, backends side by side, error bars = std over seeds
+                                         axis, backends side by side, error bars = std over seeds;
+                                         y axis from 0, the legend gives each curve's change
+                                         from its first to its last point
   SWEEP_DIR/plots/cov_<series>.png       CoV(t) of every case, log-log, with a t^-1/2 guide
-  SWEEP_DIR/trends.md                    each trend claim of the paper against the measurement
-Call it with /usr/bin/python3 (Debian's matplotlib); it uses the Agg backend (no display).
+  SWEEP_DIR/trends.md                    each trend claim of the paper the study has data for,
+                                         against the measurement (the others named in one line)
+Figures are at least 1050 px wide (DPI x MIN_WIDTH_IN). Call it with /usr/bin/python3 (Debian's
+matplotlib); it uses the Agg backend (no display).
 Exit code 3: matplotlib cannot be imported (trends.md is still written).
 """
 import csv
+import io
 import json
 import math
 import os
@@ -68,6 +73,11 @@ CLAIMS = [
 ]
 
 
+# How a factor kind is named in trends.md's line of claims left out.
+KIND_WORDS = {"speed": "rotation speed", "loading": "loading", "size": "tablet size"}
+DEBOUNCED = "circulation_time_mean_debounced_s"
+
+
 def number(text):
     try:
         v = float(text)
@@ -83,6 +93,16 @@ def mean_std(values):
     m = sum(v) / len(v)
     s = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else 0.0
     return m, s
+
+
+def debounce_on(rows):
+    """Whether any of these runs debounced (analysis.debounce > 0): with 0 the debounced T_c is
+    the literal one, and its plot and trend rows would repeat those of T_c. Results without a
+    debounce_s column: whether any debounced T_c differs from the literal one."""
+    if rows and "debounce_s" in rows[0]:
+        return any(number(r["debounce_s"]) > 0 for r in rows)
+    return any(number(r.get(DEBOUNCED)) != number(r.get("circulation_time_mean_s"))
+               and not math.isnan(number(r.get(DEBOUNCED))) for r in rows)
 
 
 def factor_text(key, value):
@@ -231,6 +251,10 @@ def describe(seq, metric):
     return f"{y0:.3g}→{y1:.3g}{unit} ({100 * (y1 - y0) / y0:+.0f} %)"
 
 
+def varied_kinds(study):
+    return {KINDS.get(axis["key"]) for s in study["series"] for axis in s["vary"]}
+
+
 def write_trends(sweep, study, rows):
     lines = [f"# Trend claims of the paper against `{study['name']}`"
              + (f" ({study['title']})" if study.get("title", study["name"]) != study["name"] else ""),
@@ -242,20 +266,46 @@ def write_trends(sweep, study, rows):
              "of such a difference over seeds; a smaller change is *flat*, since one run per "
              "point cannot tell it from the seeds' noise); *partly* when more than half do; "
              "*flat* when all are. *monotone* counts those where every step goes that way. "
-             "Sequences shared by two series (the same runs) count once.", ""]
+             "Sequences shared by two series (the same runs) count once. Only the claims this "
+             "study has data for are listed; the others are named below each table.", ""]
+    kinds = varied_kinds(study)
     for b in backends_of(study, rows):
-        lines += [f"## {b}", "", "| claim | verdict | sequences | first → last value, by sequence |",
-                  "|---|---|---|---|"]
+        table_lines, skipped = [], {}  # skipped: reason -> claims, in order of first appearance
+        debounced = debounce_on([r for r in rows if r["backend"] == b])
         for text, metric, kind, sign in CLAIMS:
+            if kind not in kinds:
+                skipped.setdefault(f"no series varies {KIND_WORDS[kind]}", []).append(text)
+                continue
+            if metric == DEBOUNCED and not debounced:
+                skipped.setdefault("analysis.debounce is 0, so the debounced T_c is the literal "
+                                   "one", []).append(text)
+                continue
             seqs = sequences(study, rows, b, metric, kind)
             word, right, mono, flat, n = verdict(seqs, sign, FLAT.get(metric, 0.02))
+            if word == "no data":
+                along = KIND_WORDS[kind]
+                zeros = any(len(q) >= 2 for _, _, q in seqs)  # verdict(): all-zero sequences
+                reason = (f"{b}'s values along {along} are all 0 (no tablet sprayed)" if zeros
+                          else f"fewer than two {b} values along {along}")
+                skipped.setdefault(reason, []).append(text)
+                continue
             detail = "<br>".join(
                 f"{name}{' ' + held if held else ''}: {describe(q, metric)}"
                 for name, held, q in seqs if len(q) >= 2)
             count = (f"{right}/{n} in direction, {mono}/{n} monotone"
-                     + (f", {flat}/{n} flat" if flat else "")) if n else "–"
-            lines.append(f"| {text} | **{word}** | {count} | {detail or '–'} |")
-        lines.append("")
+                     + (f", {flat}/{n} flat" if flat else ""))
+            table_lines.append(f"| {text} | **{word}** | {count} | {detail or '–'} |")
+        lines += [f"## {b}", ""]
+        if table_lines:
+            lines += ["| claim | verdict | sequences | first → last value, by sequence |",
+                      "|---|---|---|---|"] + table_lines + [""]
+        else:
+            lines += ["No claim has data here.", ""]
+        if skipped:
+            n = sum(len(v) for v in skipped.values())
+            lines += [f"Not listed ({n} of {len(CLAIMS)}): "
+                      + "; ".join(f"{reason}: {', '.join(claims)}"
+                                  for reason, claims in skipped.items()) + ".", ""]
     with open(os.path.join(sweep, "trends.md"), "w") as f:
         f.write("\n".join(lines))
 
@@ -269,38 +319,137 @@ def study_title(study):
     return "" if title == study["name"] else f"{title} — "
 
 
+# Figure size: DPI and a width of at least MIN_WIDTH_IN, so that every figure is at least
+# 1050 px wide (a panel grid narrower than that is scaled up, its height by at most 1.3).
+DPI = 150
+MIN_WIDTH_IN = 7.0
+
+
+def figsize(ncols, nrows, panel_w, panel_h):
+    scale = max(1.0, MIN_WIDTH_IN / (ncols * panel_w))
+    return ncols * panel_w * scale, nrows * panel_h * min(scale, 1.3)
+
+
+def save(plt, fig, path, footer=None):
+    """Lays out, saves and closes fig; footer: a note in small type under the panels."""
+    if footer:
+        fig.text(0.5, 0.01, footer, ha="center", va="bottom", fontsize=7.5, color="0.3")
+        h = fig.get_size_inches()[1]
+        fig.tight_layout(rect=(0, 0.22 / h, 1, 1))
+    else:
+        fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=DPI)
+    plt.close(fig)
+    try:  # A palette of 256 colours: a third of the RGBA file, the same to the eye.
+        from PIL import Image
+        buf.seek(0)
+        Image.open(buf).convert("RGB").quantize(256).save(path, "PNG", optimize=True)
+    except (ImportError, OSError, ValueError):
+        with open(path, "wb") as f:
+            f.write(buf.getvalue())
+    return path
+
+
+def relative_change(pts):
+    """The change of a curve from its first to its last point, as legend text."""
+    if len(pts) < 2:
+        return None
+    y0, y1 = pts[0][1], pts[-1][1]
+    return "from 0" if not y0 else f"{100 * (y1 - y0) / y0:+.1f} %"
+
+
+def seeds_note(counts):
+    """What the error bars are, from the number of runs behind each plotted point."""
+    if not counts:
+        return ""
+    lo, hi = min(counts), max(counts)
+    if hi == 1:
+        return "one seed per point: no error bars (the seed-to-seed spread is not shown)"
+    if lo == hi:
+        return f"mean over {hi} seeds, error bars ±1 standard deviation over seeds"
+    return (f"mean over {lo}–{hi} seeds per point, error bars ±1 standard deviation over seeds "
+            "(none on points of one seed)")
+
+
 def metric_plot(plt, sweep, study, rows, series, metric):
     field, symbol, ylabel, stem = metric
     if all(math.isnan(number(r.get(field))) for r in rows):
-        return None  # e.g. debounced T_c without analysis.debounce
+        return None  # e.g. a study without T_c (runs too short for two passes)
+    if field == DEBOUNCED and not debounce_on(rows):
+        name = f"{stem}_{series['name']}.png"
+        old = os.path.exists(os.path.join(sweep, "plots", name))
+        print(f"plot_study.py: {name} not drawn: analysis.debounce is 0, so it would repeat "
+              f"tc_{series['name']}.png" + (" (the one in plots/ is from an earlier drawing)"
+                                            if old else ""))
+        return None
     backends = backends_of(study, rows)
-    fig, axs = plt.subplots(1, len(backends), figsize=(4.4 * len(backends), 3.5), sharey=True,
-                            squeeze=False)
+    fig, axs = plt.subplots(1, len(backends), figsize=figsize(len(backends), 1, 4.2, 3.8),
+                            sharey=True, squeeze=False)
     xkey = series["vary"][0]["key"]
     xlabel, xscale, _ = FACTORS.get(xkey, (xkey, 1.0, ""))
-    drawn = False
+    xticks = [number(v) * xscale for v in series["vary"][0]["values"]]
+    drawn, counts, lowest = False, [], 0.0
     for ax, b in zip(axs[0], backends):
         t = table(series, rows, b, field)
         for ci, (cv, pts) in enumerate(t.items()):
             pts = [p for p in pts if not math.isnan(p[1])]
             if not pts:
                 continue
-            label = curve_label(series, ci) if cv is not None else None
+            change = relative_change(pts)
+            name = curve_label(series, ci) if cv is not None else None
+            if change:
+                label = f"{name}: {change}" if name else f"first → last point: {change}"
+            else:
+                label = name
+            # No bar on a point of one run (a zero-length bar would still draw its caps).
+            yerr = [p[2] if p[3] > 1 else math.nan for p in pts]
             ax.errorbar([p[0] * xscale for p in pts], [p[1] for p in pts],
-                        yerr=[p[2] for p in pts], marker="o", ms=4, capsize=3, label=label)
+                        yerr=None if all(math.isnan(e) for e in yerr) else yerr,
+                        marker="o", ms=4, capsize=3, label=label)
+            counts += [p[3] for p in pts]
+            lowest = min([lowest] + [p[1] for p in pts])
             drawn = True
         ax.set_title(b)
         ax.set_xlabel(xlabel)
+        if all(not math.isnan(x) for x in xticks) and len(xticks) <= 12:
+            ax.set_xticks(xticks)
+            ax.set_xticklabels([f"{x:g}" for x in xticks])
         ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7.5, title="change, first → last point"
+                      if len(series["vary"]) > 1 else None, title_fontsize=7.5)
     axs[0][0].set_ylabel(ylabel)
-    if len(series["vary"]) > 1 and drawn:
-        axs[0][-1].legend(fontsize=8)
+    # The y axis starts at 0 (every metric is a positive time or angle), so that a change of a
+    # few per cent looks like one; the legend gives it in per cent.
+    if drawn:
+        top = axs[0][0].get_ylim()[1]
+        axs[0][0].set_ylim(min(0.0, lowest), top * 1.04)
     fig.suptitle(f"{study_title(study)}{symbol}: {series['title']}", fontsize=10)
-    fig.tight_layout()
     path = os.path.join(sweep, "plots", f"{stem}_{series['name']}.png")
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return path
+    return save(plt, fig, path, f"{seeds_note(counts)} · y axis from 0".lstrip(" ·"))
+
+
+def readable_log_axis(axis, lo, hi):
+    """Plain-number labels on a log axis (not only 10^k, of which a range of one decade may show
+    only one), and labels at 2, 3, 5 (under 1.2 decades) or 2, 5 (under 2.5) of each decade."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+    decades = math.log10(hi / lo) if lo > 0 and hi > lo else 0
+    subs = (2, 3, 5) if decades < 1.2 else (2, 5) if decades < 2.5 else ()
+
+    def plain(v, _=None):
+        return f"{v:g}"
+
+    def minor(v, _=None):
+        if v <= 0:
+            return ""
+        mantissa = round(v / 10 ** math.floor(math.log10(v) + 1e-9), 6)
+        return plain(v) if mantissa in subs else ""
+
+    axis.set_major_locator(LogLocator(base=10))
+    axis.set_major_formatter(FuncFormatter(plain))
+    axis.set_minor_locator(LogLocator(base=10, subs=tuple(range(2, 10))))
+    axis.set_minor_formatter(FuncFormatter(minor) if subs else NullFormatter())
 
 
 def run_dirs(study, case, backend):
@@ -344,21 +493,18 @@ def alpha_plot(plt, sweep, study, rows):
         ax.set_ylabel("α")
         ax.set_title(f"{b}: tablet {tid}, case {case}", fontsize=9)
     axs[-1, 0].set_xlabel("time since rotation start [s]")
-    fig.tight_layout()
-    path = os.path.join(sweep, "plots", "alpha_trace.png")
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return path
+    return save(plt, fig, os.path.join(sweep, "plots", "alpha_trace.png"))
 
 
 def cov_plot(plt, sweep, study, rows, series):
     backends = backends_of(study, rows)
     axes = series["vary"]
     curves = axes[1]["values"] if len(axes) > 1 else [None]
-    fig, axs = plt.subplots(len(backends), len(curves), figsize=(3.6 * len(curves),
-                            2.9 * len(backends)), sharex=True, sharey=True, squeeze=False)
+    fig, axs = plt.subplots(len(backends), len(curves),
+                            figsize=figsize(len(curves), len(backends), 3.6, 2.9),
+                            sharex=True, sharey=True, squeeze=False)
     cmap = plt.get_cmap("viridis")
-    drawn = False
+    drawn, seeds = False, set()
     for bi, b in enumerate(backends):
         for ci, cv in enumerate(curves):
             ax = axs[bi][ci]
@@ -377,7 +523,11 @@ def cov_plot(plt, sweep, study, rows, series):
                 color = cmap(xi / max(1, len(axes[0]["values"]) - 1))
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], color=color, lw=1,
                         label=factor_text(axes[0]["key"], xv))
+                seeds.add(row["seed"])
                 drawn = True
+            if not ax.get_lines():
+                ax.text(0.5, 0.5, "no runs", transform=ax.transAxes, ha="center",
+                        va="center", color="0.5")
             ax.set_xscale("log")
             ax.set_yscale("log")
             ax.grid(alpha=0.3, which="both")
@@ -401,13 +551,17 @@ def cov_plot(plt, sweep, study, rows, series):
         ts = [t_end / 30, t_end]
         ax.plot(ts, [c_end * math.sqrt(t_end / t) for t in ts], "k--", lw=0.7,
                 label="∝ t$^{-1/2}$")
+    ax0 = axs[0][0]
+    readable_log_axis(ax0.xaxis, *ax0.get_xlim())
+    readable_log_axis(ax0.yaxis, *ax0.get_ylim())
     axs[0][-1].legend(fontsize=7)
     fig.suptitle(f"{study_title(study)}CoV(t): {series['title']}", fontsize=10)
-    fig.tight_layout()
     path = os.path.join(sweep, "plots", f"cov_{series['name']}.png")
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return path
+    all_seeds = ", ".join(map(str, study.get("seeds", [])))
+    shown = ", ".join(sorted(seeds, key=number))
+    footer = (f"one run per case: seed {shown}"
+              + (f" (of seeds {all_seeds})" if all_seeds != shown else "")) if seeds else None
+    return save(plt, fig, path, footer)
 
 
 def main():
