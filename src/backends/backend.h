@@ -58,6 +58,11 @@ class Backend {
   virtual void set_contact_history(const ContactHistory&) {}
   // Largest overlap / min(R_i, R_j) seen since init (0 for backends that cannot tell).
   virtual double max_overlap_ratio() const = 0;
+  // The integration steps the backend itself has taken since init, or -1 when they are the
+  // run's steps of model.dt (DEM, LIGGGHTS). Bullet takes its own (backend.bullet.dt): speeds in
+  // particle-steps count those, as compare's did (the summary and progress line counted the
+  // DEM's step for it, 5.7x more).
+  virtual std::int64_t own_steps() const { return -1; }
   // Checkpoints: the backend's private state (contact history, neighbour list, forces), so that
   // init + load continues bit-identically. Backends that cannot return false.
   virtual bool can_checkpoint() const { return false; }

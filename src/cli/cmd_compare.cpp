@@ -2,13 +2,14 @@
 // Per seed (scene seed + k): one prepare(), so every backend starts from the identical settled
 // packing; each backend then runs through run_job into DIR/<backend>/seed<seed>/. Afterwards the
 // bounce checks run per backend and compare.md / compare.csv / compare.json are written.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -53,24 +54,39 @@ std::vector<std::string> parse_backends(const std::string& list) {
   }
 }
 
+// CPU seconds of this process and of its finished children (user + system): a LIGGGHTS run is
+// a child process (mpirun and its ranks, when --procs > 1), which std::clock() left out (its
+// CPU per simulated second came out 0.91 s/s against ~5 in its own log).
+double cpu_seconds_with_children() {
+  double total = 0;
+  for (const int who : {RUSAGE_SELF, RUSAGE_CHILDREN}) {
+    rusage u{};
+    if (getrusage(who, &u) != 0) continue;
+    total += static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+             1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  }
+  return total;
+}
+
 // Diagnostics compare adds to a finished run (stored under "compare" in its record).
-nlohmann::json run_diagnostics(const Scene& scene, const std::string& backend,
-                               const std::string& dir, const nlohmann::json& summary,
-                               double cpu_s) {
+nlohmann::json run_diagnostics(const Scene& scene, const std::string& dir,
+                               const nlohmann::json& summary, double cpu_s) {
   nlohmann::json d;
   d["cpu_s"] = cpu_s;
   const double sim = summary.value("simulated_s", 0.0), wall = summary.value("wall_s", 0.0);
   const int n = summary.value("n_tablets", 0);
-  // Bullet takes its own steps of at most backend.bullet.dt; the others step with dt_s.
-  const double step = backend == "bullet" ? scene.bullet.dt : summary.value("dt_s", 0.0);
+  // Bullet takes its own steps (the summary counts them); the others step with dt_s.
+  const double step = summary.value("backend_dt_s", summary.value("dt_s", 0.0));
+  const double steps =
+      summary.value("backend_steps", step > 0 ? std::ceil(sim / step * (1 - 1e-9)) : 0.0);
   d["step_s"] = step;
   if (sim > 0 && wall > 0 && step > 0) {
     d["wall_s_per_simulated_s"] = wall / sim;
-    d["particle_steps_per_s"] = n * std::ceil(sim / step * (1 - 1e-9)) / wall;
+    d["particle_steps_per_s"] = n * steps / wall;
   }
   if (sim > 0 && cpu_s > 0) {
     d["cpu_s_per_simulated_s"] = cpu_s / sim;
-    d["particle_steps_per_cpu_s"] = n * std::ceil(sim / step * (1 - 1e-9)) / cpu_s;
+    d["particle_steps_per_cpu_s"] = n * steps / cpu_s;
   }
   const std::string traj = dir + "/trajectory.csv";
   if (std::filesystem::exists(traj)) {
@@ -233,11 +249,11 @@ Command add_compare_command(CLI::App& app) {
                 o.frames = a->frames;
                 o.stop = &g_stop;
                 try {
-                  const std::clock_t c0 = std::clock();
+                  const double c0 = cpu_seconds_with_children();
                   rec.summary = run_job(scene, p, o);
-                  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+                  const double cpu = cpu_seconds_with_children() - c0;
                   rec.summary["compare"] =
-                      run_diagnostics(scene, b, o.out_dir, rec.summary, cpu);
+                      run_diagnostics(scene, o.out_dir, rec.summary, cpu);
                   if (rec.summary.value("interrupted", false)) in.interrupted = true;
                 } catch (const std::exception& e) {
                   rec.error = e.what();

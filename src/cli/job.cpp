@@ -473,7 +473,11 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   summary["simulated_s"] = static_cast<double>(state.step) * model.dt;
   if (resume) summary["resumed_at_s"] = static_cast<double>(state.step - stats.steps) * model.dt;
   summary["wall_s"] = stats.wall_s;
-  summary["particle_steps_per_s"] = stats.particle_steps_per_s;
+  summary["particle_steps_per_s"] = stats.particle_steps_per_s;  // the backend's own steps
+  if (backend->own_steps() >= 0 && stats.own_steps > 0) {  // Bullet: its own steps, not dt_s's
+    summary["backend_steps"] = stats.own_steps;
+    summary["backend_dt_s"] = stats.simulated_s / static_cast<double>(stats.own_steps);
+  }
   summary["threads"] = o.threads;
   if (o.backend == "liggghts") {
     summary["procs"] = o.procs;

@@ -39,6 +39,11 @@ RunStats run_rotation(const Model& model, State& state, Backend& backend, double
   const auto t0 = clock::now();
   auto last_print = t0;
   const std::int64_t start_step = state.step;
+  // The backend's own steps since this call began (the run's steps unless it takes its own).
+  const std::int64_t own0 = backend.own_steps();
+  auto own_steps = [&] {
+    return own0 < 0 ? state.step - start_step : backend.own_steps() - own0;
+  };
   while (state.step < total) {
     // Advance to the next observer event (or the end).
     const std::int64_t done = state.step;
@@ -58,8 +63,7 @@ RunStats run_rotation(const Model& model, State& state, Backend& backend, double
       const double wall = std::chrono::duration<double>(now - t0).count();
       const double frac = static_cast<double>(now_done) / total;
       const double frac_here = static_cast<double>(now_done - start_step) / (total - start_step);
-      const double rate =
-          wall > 0 ? model.n * static_cast<double>(now_done - start_step) / wall : 0;
+      const double rate = wall > 0 ? model.n * static_cast<double>(own_steps()) / wall : 0;
       std::fprintf(stderr, "\r[%s] t = %.2f / %.2f s  %3.0f %%  ETA %s  %.2f M particle-steps/s ",
                    opt.label.c_str(), now_done * model.dt, total * model.dt, 100 * frac,
                    format_clock(frac_here > 0 ? wall * (1 - frac_here) / frac_here : NAN).c_str(), rate * 1e-6);
@@ -74,8 +78,9 @@ RunStats run_rotation(const Model& model, State& state, Backend& backend, double
   stats.steps = state.step - start_step;
   stats.simulated_s = stats.steps * model.dt;
   stats.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
+  stats.own_steps = own_steps();
   stats.particle_steps_per_s =
-      stats.wall_s > 0 ? model.n * static_cast<double>(stats.steps) / stats.wall_s : 0;
+      stats.wall_s > 0 ? model.n * static_cast<double>(stats.own_steps) / stats.wall_s : 0;
   return stats;
 }
 

@@ -44,8 +44,10 @@ class RunObserver {
 struct RunStats {
   std::int64_t steps = 0;
   double simulated_s = 0;
-  double wall_s = 0;       // stepping only
-  double particle_steps_per_s = 0;
+  double wall_s = 0;  // this call's loop: the steps and the observers' samples (analysis,
+                      // trajectory, frames, checkpoints); not the settling before it
+  double particle_steps_per_s = 0;  // the backend's own steps (Backend::own_steps) per wall s
+  std::int64_t own_steps = 0;        // the backend's own steps in this call
   bool interrupted = false;
 };
 

@@ -59,6 +59,21 @@ void check_files(const fs::path& dir) {
 
 void check_json(const fs::path& dir) {
   const json r = json::parse(read_text(dir / "compare.json"));
+  // Bullet's speed counts its own steps, in its summary as in the report: one figure, not the
+  // summary's 5.7x (it counted the DEM's step).
+  for (int k : {0, 1}) {
+    const json s = json::parse(read_text(seed_dir(dir, "bullet", k) / "summary.json"));
+    ASSERT_TRUE(s.contains("backend_steps")) << s.dump();
+    const double h = s["backend_dt_s"].get<double>();
+    EXPECT_GT(h, 0.9 * 5e-4);  // backend.bullet.dt's default, each step at most that
+    EXPECT_LE(h, 5e-4 * (1 + 1e-9));
+    EXPECT_NEAR(s["particle_steps_per_s"].get<double>(),
+                s["n_tablets"].get<double>() * s["backend_steps"].get<double>() /
+                    s["wall_s"].get<double>(),
+                1e-9 * s["particle_steps_per_s"].get<double>());
+    const json dem = json::parse(read_text(seed_dir(dir, "dem", k) / "summary.json"));
+    EXPECT_FALSE(dem.contains("backend_steps"));  // the run's own steps
+  }
   EXPECT_EQ(r["backends"], json(kBackends));
   EXPECT_EQ(r["seeds"], 2);
   ASSERT_EQ(r["runs"].size(), 4u);
@@ -200,9 +215,20 @@ TEST(CompareCli, LiggghtsChecksAreMarkedNotRun) {
   const auto r0 = drumsim::test::run_drumsim(
       "compare " + std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml --backends "
       "dem,liggghts --out " + dir.string() +
-      " --set simulation.duration=0.05 --set simulation.settle=0.05");
+      " --set simulation.duration=0.3 --set simulation.settle=0.05");
   ASSERT_EQ(r0.code, 0) << r0.output;
   const json r = json::parse(read_text(dir / "compare.json"));
+  // Its CPU time is the child process's too: at least LIGGGHTS' own loop time (one process).
+  // std::clock() counted drumsim's alone (0.91 s per simulated second against ~5 in the log).
+  const std::string log = read_text(dir / "liggghts" / "seed1" / "liggghts" / "log.liggghts");
+  const std::size_t at = log.find("Loop time of ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const double loop_s = std::stod(log.substr(at + 13));
+  for (const json& m : r["metrics"])
+    if (m["key"] == "cpu_s_per_simulated_s") {
+      const double cpu_s = m["backends"]["liggghts"]["values"][0].get<double>() * 0.3;
+      EXPECT_GT(cpu_s, 0.9 * loop_s) << "LIGGGHTS loop " << loop_s << " s";
+    }
   for (const json& c : r["checks"]) {
     EXPECT_TRUE(c["backends"]["liggghts"].value("not_run", false)) << c.dump();
     EXPECT_FALSE(c["backends"]["dem"].contains("error")) << c.dump();

@@ -24,6 +24,7 @@ class BulletBackend final : public Backend {
     world_.reset();  // Bullet's globals are re-set by the new world
     world_ = std::make_unique<bullet::World>(model, initial, def_);
     max_overlap_ = 0;
+    own_steps_ = 0;
     t0_ = initial.time;
   }
 
@@ -36,6 +37,7 @@ class BulletBackend final : public Backend {
       world_->step(h);
       note(world_->last_overlap(), model, s);
     }
+    own_steps_ += k;
     world_->read_tablets(s);
     for (int i = 0; i < n_steps; ++i) {
       s.time += model.dt;
@@ -46,6 +48,7 @@ class BulletBackend final : public Backend {
   }
 
   double max_overlap_ratio() const override { return max_overlap_; }
+  std::int64_t own_steps() const override { return own_steps_; }
 
  private:
   // Refuses a Bullet step in which the fastest expected tablet moves more than its radius
@@ -117,6 +120,7 @@ class BulletBackend final : public Backend {
 
   BulletDef def_;
   std::unique_ptr<bullet::World> world_;
+  std::int64_t own_steps_ = 0;  // Bullet steps since init
   double max_overlap_ = 0;
   double t0_ = 0;  // state time at init [s]
 };
