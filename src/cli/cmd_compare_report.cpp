@@ -41,6 +41,7 @@ constexpr MetricDef kMetrics[] = {
      "%.3g"},
     {"step_s", "Time step the backend integrated with", "s", "%.3g"},
     {"max_overlap_ratio", "Largest overlap / radius (incl. inherited packing)", "-", "%.3f"},
+    {"steady_after_s", "Bed steady from (repose test; missing = not steady)", "s", "%.2f"},
 };
 
 // Bounce-check quantities: key, label, unit, format, measured(checks), target(checks).
@@ -305,6 +306,13 @@ void write_report(const std::string& dir, const json& r) {
         "sample standard deviation over seeds; \"missing\" = the run's summary has no such "
         "field.";
   if (r["interrupted"].get<bool>()) md += " **Interrupted: partial results.**";
+  // One seed has no spread, and a short run's differences are mostly noise (a 1.5 s compare
+  // showed T_c -18 % and -32 % without a word, 2026-12-17 review).
+  if (r["seeds"].get<int>() < 2)
+    md += "\n\n**One seed: no spread.** Differences between backends smaller than the "
+          "seed-to-seed spread are noise; that spread is unknown here (on the default 10 s scene "
+          "one seed's sd is ~1 % of T_s, ~1.5 % of sigma, ~3 % of T_c and 0.2 deg of the repose "
+          "angle, tests/golden; shorter runs spread more). Use --seeds 3 or more to tell.";
   md += "\n\n| quantity | unit |";
   for (const std::string& b : backends) md += " " + b + " |";
   for (std::size_t k = 1; k < backends.size(); ++k) md += " " + backends[k] + " vs " + ref + " |";

@@ -29,7 +29,8 @@ const std::vector<std::string> kMetrics = {
     "surface_time_mean_s",     "surface_time_std_s",      "circulation_time_mean_s",
     "cov",                     "fraction_never_sprayed",  "wall_s",
     "wall_s_per_simulated_s",  "particle_steps_per_s",    "cpu_s_per_simulated_s",
-    "particle_steps_per_cpu_s", "step_s",                 "max_overlap_ratio"};
+    "particle_steps_per_cpu_s", "step_s",                 "max_overlap_ratio",
+    "steady_after_s"};
 // Quantities compare measures itself: always a number.
 const std::vector<std::string> kAlwaysPresent = {
     "bed_surface_angle_deg", "bed_centroid_angle_deg", "wall_s", "wall_s_per_simulated_s",
@@ -168,6 +169,7 @@ void check_csv_and_markdown(const fs::path& dir) {
   EXPECT_NE(md.find("Repose angle"), std::string::npos);
   EXPECT_NE(md.find("Fraction never sprayed"), std::string::npos);
   EXPECT_NE(md.find("Particle-steps per wall second"), std::string::npos);
+  EXPECT_EQ(md.find("One seed"), std::string::npos);  // two seeds here
 }
 
 // One run (seconds), then every file, field and row of the report.
@@ -308,6 +310,8 @@ TEST(CompareCli, ReusingADirectoryReplacesAnEarlierCompareOnly) {
   ASSERT_EQ(run(base + dir.string() + " --seeds 1"), 0);
   EXPECT_TRUE(fs::exists(dir / "dem" / "seed1" / "summary.json"));
   EXPECT_FALSE(fs::exists(dir / "dem" / "seed2"));
+  // One seed: the report says its differences have no spread to be judged by.
+  EXPECT_NE(read_text(dir / "compare.md").find("**One seed: no spread.**"), std::string::npos);
   const fs::path mine = dir.string() + "_mine";
   fs::remove_all(mine);
   fs::create_directories(mine);
