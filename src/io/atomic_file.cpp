@@ -9,8 +9,6 @@
 
 #include "core/error.h"
 
-#include <unistd.h>
-
 namespace drumsim {
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
@@ -23,6 +21,14 @@ AtomicFile AtomicFile::resume(std::string path, long offset) {
   AtomicFile f;
   f.path_ = std::move(path);
   f.tmp_ = f.path_ + ".tmp";
+  // A run killed in its final phase (its outputs renamed, summary.json not yet written) left
+  // the whole file under its own name: the same bytes as the temporary had, and more, so it
+  // is taken back (and cut to the checkpoint's length below). Resume refused this run.
+  std::error_code ec;
+  if (!std::filesystem::exists(f.tmp_, ec) && std::filesystem::is_regular_file(f.path_, ec))
+    std::filesystem::rename(f.path_, f.tmp_, ec);
+  if (std::filesystem::is_directory(f.tmp_, ec))
+    throw InputError(f.tmp_ + ": a directory, not the interrupted run's partial output");
   f.file_ = std::fopen(f.tmp_.c_str(), "r+b");
   if (!f.file_) throw InputError(f.tmp_ + ": partial output of the interrupted run is missing");
   std::fseek(f.file_, 0, SEEK_END);

@@ -94,6 +94,26 @@ TEST_F(Checkpoint, KilledAndResumedRunIsBitIdentical) {
   EXPECT_LT(resumed["resumed_at_s"].get<double>(), whole["simulated_s"].get<double>());
 }
 
+// Killed in its final phase (its outputs renamed into place, summary.json not yet written:
+// made here by copying the finished reference and removing its summary): the resume takes the
+// whole trajectory back from its final name and cuts it to the checkpoint. It was refused
+// ("trajectory.csv.tmp: partial output of the interrupted run is missing"), so only a fresh run
+// recovered (2026-12-17 audit).
+TEST_F(Checkpoint, ARunKilledWhileWritingItsOutputsResumes) {
+  const fs::path d = fs::temp_directory_path() / "drumsim_ckpt_final";
+  fs::remove_all(d);
+  fs::copy(ref_, d, fs::copy_options::recursive);
+  fs::remove(d / "summary.json");
+  ASSERT_TRUE(fs::exists(d / "checkpoint.bin"));
+  ASSERT_FALSE(fs::exists(d / "trajectory.csv.tmp"));
+  const auto r = run_drumsim("run --resume " + d.string() + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
+  EXPECT_EQ(read_text(d / "trajectory.csv"), read_text(ref_ / "trajectory.csv"));
+  EXPECT_FALSE(fs::exists(d / "trajectory.csv.tmp"));
+  fs::remove_all(d);
+}
+
 // A run in temp/`name`, interrupted with SIGINT once it has checkpointed (exit 130 expected).
 fs::path interrupted_run(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / name;
@@ -225,9 +245,15 @@ TEST_F(Checkpoint, CorruptedTruncatedOrForeignCheckpointsAreRefused) {
   std::ofstream(d / "scene.resolved.toml") << good_scene;
   fs::remove(d / "checkpoint.bin");
   refused("checkpoint.bin: no checkpoint");
-  // The control: with the good checkpoint back, its checks pass and the resume stops only at
-  // the next one (this complete run has no partial outputs to continue).
+  // The control: with the good checkpoint back, its checks pass and the run resumes (from the
+  // finished trajectory, as after a kill in the final phase) to the same end.
   std::ofstream(d / "checkpoint.bin", std::ios::binary) << good;
+  const auto r = run_drumsim("run --resume " + d.string() + " --quiet");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
+  // Without the trajectory under either name the partial output is missing.
+  fs::remove(d / "summary.json");
+  fs::remove(d / "trajectory.csv");
   refused("partial output of the interrupted run is missing");
 }
 
