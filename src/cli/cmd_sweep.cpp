@@ -23,6 +23,7 @@
 #include "sweep/results.h"
 #include "sweep/study.h"
 #include "sweep/sweep_runner.h"
+#include "io/input_file.h"
 
 namespace drumsim {
 namespace {
@@ -143,7 +144,7 @@ int plots(const std::string& dir, bool quiet, bool required) {
 // a "name", results.csv starting with its header.
 static void check_sweep_files(const std::string& dir) {
   const std::string json_path = dir + "/study.json";
-  std::ifstream in(json_path);
+  std::ifstream in = open_input(json_path, "sweep's study.json");
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   if (j.is_discarded() || !j.is_object())
     throw InputError(json_path + ": not a JSON object (not written by drumsim sweep?)");
@@ -154,11 +155,17 @@ static void check_sweep_files(const std::string& dir) {
     if (!s.is_object() || !s.contains("name") || !s["name"].is_string())
       throw InputError(json_path + ": a series without a \"name\"");
   const std::string csv_path = dir + "/results.csv";
-  std::ifstream csv(csv_path);
+  std::ifstream csv = open_input(csv_path, "sweep's results.csv");
   std::string header;
   std::getline(csv, header);
   if (header.rfind("case,series,backend,seed,status,dir,error", 0) != 0)
     throw InputError(csv_path + ": line 1: not the results header (case,series,backend,...)");
+  if (csv.eof())  // the file ends inside its header: cut off (no rows, plots drawn of nothing)
+    throw InputError(csv_path + ": line 1: the header is cut off (the file ends inside it)");
+  // A directory where the script writes a file (a Python traceback).
+  std::error_code ec;
+  if (std::filesystem::is_directory(dir + "/trends.md", ec))
+    throw InputError(dir + "/trends.md: is a directory; the plots write trends.md there");
 }
 
 // --out must be this study's directory or a new one: into another study's sweep it rewrote
@@ -166,8 +173,9 @@ static void check_sweep_files(const std::string& dir) {
 // a compare's directory took the sweep's files too.
 static void check_sweep_out(const std::string& out, const Study& study) {
   refuse_other_output(out, "sweep");
-  std::ifstream in(out + "/study.json");
-  if (!in) return;
+  std::error_code ec;
+  if (!std::filesystem::exists(out + "/study.json", ec)) return;
+  std::ifstream in = open_input(out + "/study.json", "sweep's study.json");
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   const std::string name = j.is_object() && j.contains("name") && j["name"].is_string()
                                ? j["name"].get<std::string>()

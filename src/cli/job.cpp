@@ -144,6 +144,9 @@ std::uint64_t fingerprint_of(const Scene& scene) {
 // FNV-1a of a file's bytes (0 when unreadable): initial.csv as the run wrote it, so that a
 // resume can tell that the packing it reads is the one the run started from.
 std::uint64_t file_fingerprint(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))  // (read as an internal error, exit 1)
+    throw InputError(path + ": is a directory; expected the run's initial tablets CSV");
   std::ifstream in(path, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (!in && !in.eof()) return 0;

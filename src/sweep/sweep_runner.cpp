@@ -20,6 +20,7 @@
 #include "io/checkpoint.h"
 #include "io/scene_io.h"
 #include "sim/runner.h"
+#include "io/input_file.h"
 
 namespace drumsim {
 namespace {
@@ -69,7 +70,7 @@ bool same_run(const StudyRun& run, const std::string& dir, const nlohmann::json&
 Found inspect(const StudyRun& run, const std::string& dir) {
   Found f;
   if (fs::exists(dir + "/summary.json")) {
-    std::ifstream in(dir + "/summary.json");
+    std::ifstream in = open_input(dir + "/summary.json", "run's summary.json");
     try {
       f.summary = nlohmann::json::parse(in);
     } catch (const nlohmann::json::exception& e) {
@@ -400,7 +401,7 @@ class Sweep {
 const char* run_dir_state(const StudyRun& run, const std::string& dir) {
   if (fs::exists(dir + "/summary.json")) {
     try {
-      std::ifstream in(dir + "/summary.json");
+      std::ifstream in = open_input(dir + "/summary.json", "run's summary.json");
       return same_run(run, dir, nlohmann::json::parse(in)) ? "done" : "done, but not this run";
     } catch (const std::exception&) {
       return "unreadable";

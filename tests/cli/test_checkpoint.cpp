@@ -227,6 +227,12 @@ TEST_F(Checkpoint, CorruptedTruncatedOrForeignCheckpointsAreRefused) {
   refused("checkpoint.bin: is a directory");
   fs::remove(d / "checkpoint.bin");
   fs::rename(d / "checkpoint.saved", d / "checkpoint.bin");
+  // initial.csv a directory (an internal error, exit 1, naming no file).
+  fs::rename(d / "initial.csv", d / "initial.saved");
+  fs::create_directory(d / "initial.csv");
+  refused("initial.csv: is a directory");
+  fs::remove(d / "initial.csv");
+  fs::rename(d / "initial.saved", d / "initial.csv");
   // Truncated.
   std::ofstream(d / "checkpoint.bin", std::ios::binary) << good.substr(0, good.size() / 2);
   refused("checkpoint.bin: truncated checkpoint");

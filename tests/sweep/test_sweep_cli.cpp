@@ -394,8 +394,27 @@ TEST(Sweep, PlotsOnlyOnDamagedFilesNamesTheFile) {
     EXPECT_NE(bad.output.find(x.expect), std::string::npos) << bad.output;
     EXPECT_EQ(bad.output.find("Traceback"), std::string::npos) << bad.output;
   }
+  // Directories where files belong, and a header cut off (was: plots of nothing, exit 0); each
+  // was an internal error or a Python traceback (2026-12-17 audit).
   std::ofstream(d / "study.json") << study;
+  std::ofstream(d / "results.csv") << "case,series,backend,seed,status,dir,error,surface_ti";
+  const Result cut = drumsim("sweep -q --plots-only " + d.string());
+  EXPECT_EQ(cut.code, 2) << cut.output;
+  EXPECT_NE(cut.output.find("results.csv: line 1: the header is cut off"), std::string::npos)
+      << cut.output;
   std::ofstream(d / "results.csv") << header;
+  fs::create_directory(d / "trends.md");
+  const Result trends = drumsim("sweep -q --plots-only " + d.string());
+  EXPECT_EQ(trends.code, 2) << trends.output;
+  EXPECT_NE(trends.output.find("trends.md: is a directory"), std::string::npos) << trends.output;
+  fs::remove(d / "trends.md");
+  fs::remove(d / "study.json");
+  fs::create_directory(d / "study.json");
+  const Result dir = drumsim("sweep -q --plots-only " + d.string());
+  EXPECT_EQ(dir.code, 2) << dir.output;
+  EXPECT_NE(dir.output.find("study.json: is a directory"), std::string::npos) << dir.output;
+  fs::remove(d / "study.json");
+  std::ofstream(d / "study.json") << study;
   fs::remove_all(d / "plots");
   std::ofstream(d / "plots") << "a file";
   const Result file = drumsim("sweep -q --plots-only " + d.string());
