@@ -91,6 +91,9 @@ Command add_run_command(CLI::App& app) {
               scene = load_scene(a->scene, a->sets);
               o.backend = a->backend;
               o.out_dir = a->out.empty() ? "runs/" + scene.name : a->out;
+              // (into a sweep's directory it mixed its files with the sweep's, which then
+              // refused to continue there)
+              refuse_other_output(o.out_dir, "run");
             }
 #ifdef DRUMSIM_HAVE_RENDER
             if (a->video) check_video_request(scene);

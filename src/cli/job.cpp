@@ -303,6 +303,24 @@ std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prep
 
 namespace {
 
+// An output interval under half the step acts every step (rounded up to one step): said, not
+// silent (1e-9 s wrote a 62 MB trajectory of 0.3 s, or a checkpoint with fsync every step).
+void warn_of_intervals_below_the_step(const Model& model, const std::vector<RunObserver*>& list) {
+  for (const RunObserver* ob : list) {
+    const double iv = ob->interval();
+    if (!(iv > 0 && iv < 0.5 * model.dt)) continue;
+    const std::string name = ob->name();
+    const char* key = name == "trajectory" ? "output.trajectory_interval"
+                      : name == "analysis" ? "output.sample_interval"
+                      : name == "frames"   ? "output.frame_interval"
+                                           : "output.checkpoint_interval";
+    std::fprintf(stderr,
+                 "drumsim: warning: %s = %.3g s is shorter than half the time step (%.3g s): "
+                 "the %s output acts on every step\n",
+                 key, iv, model.dt, name.c_str());
+  }
+}
+
 // A new run into the directory of an earlier one (it has scene.resolved.toml): the earlier
 // run's outputs go first, or those this run does not write (a trajectory it turns off, frames,
 // a checkpoint) would stay beside its own and describe another run. Other files are kept.
@@ -413,6 +431,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
                                 fingerprint_of(scene), *backend, list, scene.name,
                                 prepared.settle);
   if (checkpointable) list.push_back(&checkpoint);
+  warn_of_intervals_below_the_step(model, list);
 
   // Resume: restore state, backend and observers from the checkpoint, in the order saved.
   if (resume) {

@@ -531,13 +531,18 @@ void validate(Scene& s, const TomlReader& r) {
       const Vec3 dir = vertical ? normalized(s.world.gravity) : s.spray.direction;
       const double miss = line_distance_to_drum(s.spray.center, dir, 0.5 * s.drum.diameter,
                                                 0.5 * s.drum.length);
-      if (miss >= 0.5 * s.spray.diameter) {
+      if (!(miss < 0.5 * s.spray.diameter)) {  // (NaN too: a point at 1e300 overflowed it)
         char why[240];
         std::snprintf(why, sizeof why,
                       "the spray beam through this point along spray.direction passes %.3g m "
                       "from the drum, wider than its radius (spray.diameter / 2 = %.3g m): it "
                       "would never reach a tablet",
                       miss, 0.5 * s.spray.diameter);
+        if (!std::isfinite(miss))
+          std::snprintf(why, sizeof why,
+                        "a point this far out (%g, %g, %g m) leaves no beam to the drum to "
+                        "compute: give the nozzle's point near the drum",
+                        s.spray.center.x, s.spray.center.y, s.spray.center.z);
         fail("spray.center", why);
       }
     }
@@ -551,6 +556,18 @@ void validate(Scene& s, const TomlReader& r) {
                   "drum.diameter = %g m)",
                   s.tablets.diameter, s.drum.diameter);
     fail(drum_set ? "drum.diameter" : "tablets.diameter", why);
+  }
+  // A zone wider than the drum holds every surface tablet at once: no spray to pass through
+  // (1 m and 1e300 m in the 40 mm drum gave the same statistics, exit 0; 2026-12-17 audit).
+  if (s.drum.enabled && s.spray.diameter > s.drum.diameter) {
+    char why[160];
+    std::snprintf(why, sizeof why,
+                  "the spray zone is wider than the drum (spray.diameter = %g m, drum.diameter "
+                  "= %g m): it would hold the whole bed surface",
+                  s.spray.diameter, s.drum.diameter);
+    // Blame the key the command line changed, if it changed one of the two.
+    const bool drum_set = r.overridden("drum.diameter") && !r.overridden("spray.diameter");
+    fail(drum_set ? "drum.diameter" : "spray.diameter", why);
   }
   // Settings that leave the analysis nothing (it used to report 0 samples and exit 0).
   char buf[160];
@@ -678,9 +695,23 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, not a scene file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open scene file for reading");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  Scene scene = parse_scene(buf.str(), path, overrides);
+  // At most kMaxSceneBytes (a scene is a few kB; /dev/zero was read until memory ran out).
+  constexpr std::streamsize kMaxSceneBytes = 16 << 20;
+  std::string text(static_cast<std::size_t>(kMaxSceneBytes) + 1, '\0');
+  in.read(text.data(), kMaxSceneBytes + 1);
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (static_cast<std::streamsize>(text.size()) > kMaxSceneBytes)
+    throw InputError(path + ": larger than 16 MiB; not a scene file");
+  // A file with no keys at all (empty, blanks or comments: a failed copy, a truncated file) ran
+  // the default scene silently. Every key has a default, but not the whole file.
+  try {
+    if (toml::parse(text, path).empty())
+      throw InputError(path + ": the scene file has no keys (empty, or only comments); give "
+                       "at least the tables you mean, e.g. a copy of scenes/yamane1995.toml");
+  } catch (const toml::parse_error&) {
+    // parse_scene reports it, with line and column
+  }
+  Scene scene = parse_scene(text, path, overrides);
   scene.source_path = path;
   // A relative CSV path is relative to the scene file, or given with --set, to the working
   // directory; made absolute, so that scene.resolved.toml (read from the run directory by

@@ -41,6 +41,72 @@ TEST(Cli, UnknownKeyExitsTwoNamingFileLineKeyAndWritesNothing) {
   EXPECT_FALSE(fs::exists(d / "out"));
 }
 
+// A scene file with no keys ran the whole default scene (a failed copy became the paper's
+// defaults), and /dev/zero was read until memory ran out (2026-12-17 audit).
+TEST(Cli, EmptyOrEndlessSceneFilesAreRefused) {
+  const fs::path d = scratch("empty");
+  for (const char* text : {"", "  \n\n", "# only a comment\n"}) {
+    write(d / "s.toml", text);
+    const Result r = drumsim("run " + (d / "s.toml").string() + " --out " + (d / "out").string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("s.toml: the scene file has no keys"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(d / "out"));
+  }
+  const Result zero = drumsim("run /dev/zero --out " + (d / "out").string());
+  EXPECT_EQ(zero.code, 2) << zero.output;
+  EXPECT_NE(zero.output.find("/dev/zero: larger than 16 MiB; not a scene file"), std::string::npos)
+      << zero.output;
+}
+
+// Spray settings that were accepted with plausible-looking statistics: a zone wider than the
+// drum, a nozzle point so far out that the beam check overflowed to NaN (2026-12-17 audit).
+TEST(Cli, ASprayWiderThanTheDrumOrFromAfarIsRefused) {
+  const std::string scene = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml";
+  const Result wide = drumsim("run " + scene + " --set spray.diameter=1");
+  EXPECT_EQ(wide.code, 2) << wide.output;
+  EXPECT_NE(wide.output.find("key 'spray.diameter': the spray zone is wider than the drum "
+                             "(spray.diameter = 1 m, drum.diameter = 0.04 m)"),
+            std::string::npos)
+      << wide.output;
+  const Result far =
+      drumsim("run " + scene + " --set spray.center=[0,0,1e300] --set spray.direction=vertical");
+  EXPECT_EQ(far.code, 2) << far.output;
+  EXPECT_NE(far.output.find("key 'spray.center': a point this far out"), std::string::npos)
+      << far.output;
+}
+
+// An output interval under half the step acts every step: a warning says so (also quietly).
+TEST(Cli, AnIntervalShorterThanTheStepIsWarnedAbout) {
+  const fs::path d = scratch("interval");
+  const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
+                           "/scenes/small_drum.toml -q --set simulation.settle=0.05 "
+                           "--set simulation.duration=0.01 --set output.trajectory_interval=1e-9 "
+                           "--set output.checkpoint_interval=1e-9 --out " + (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* key : {"output.trajectory_interval", "output.checkpoint_interval"})
+    EXPECT_NE(r.output.find(std::string("warning: ") + key +
+                            " = 1e-09 s is shorter than half the time step"),
+              std::string::npos)
+        << r.output;
+  EXPECT_EQ(r.output.find("output.sample_interval"), std::string::npos) << r.output;
+}
+
+// A run into a sweep's or a compare's directory mixed its files with theirs (and the sweep then
+// refused to continue there); compare and sweep refused the reverse already.
+TEST(Cli, ARunIntoASweepOrCompareDirectoryIsRefused) {
+  const fs::path d = scratch("other");
+  for (const char* marker : {"study.json", "compare.json"}) {
+    fs::remove_all(d / "out");
+    fs::create_directories(d / "out");
+    write(d / "out" / marker, "{}\n");
+    const Result r = drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
+                             "/scenes/small_drum.toml --out " + (d / "out").string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("a run needs one of its own"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(d / "out" / "scene.resolved.toml"));
+  }
+}
+
 TEST(Cli, MissingSceneExitsTwo) {
   const Result r = drumsim("run /nonexistent/scene.toml");
   EXPECT_EQ(r.code, 2);
