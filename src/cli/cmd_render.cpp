@@ -4,10 +4,14 @@
 // The drum comes from the run's scene.resolved.toml (or --scene); camera, colour and size from
 // its [render] table unless given here. Built only with the renderer (DRUMSIM_HAVE_RENDER).
 #ifdef DRUMSIM_HAVE_RENDER
+#include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -25,6 +29,11 @@
 
 namespace drumsim {
 namespace {
+
+// Ctrl-C (SIGINT, SIGTERM) during --all: stop after the frame being drawn (render --all drew
+// all 161 frames of a run and exited 0, 2026-12-17 audit); the frames written go again.
+std::atomic<bool> g_render_stop{false};
+extern "C" void on_render_signal(int) { g_render_stop.store(true); }
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -207,7 +216,12 @@ int run_render(const RenderArgs& a) {
     } written{out, frames};
     const int level = a.png_level >= 0 ? a.png_level : kPngFastLevel;
     double t_first = NAN, t_last = NAN;
+    std::signal(SIGINT, on_render_signal);
+    std::signal(SIGTERM, on_render_signal);
     read_trajectory_csv(traj.string(), [&](const Frame& f) {
+      if (g_render_stop.load())
+        throw Interrupted("after " + std::to_string(frames) +
+                          " frames; those written were removed again");
       feed(f);
       auto t0 = Clock::now();
       const Image img = render_frame(renderer, scene, f, replay.current(), settings, speed_max);
@@ -250,6 +264,15 @@ int run_render(const RenderArgs& a) {
       const fs::path parent = o.parent_path();
       if (!parent.empty() && !fs::is_directory(parent, ec))
         throw InputError("--out " + a.out + ": no directory " + parent.string());
+      // Writable? (/proc/x.png failed only after the drawing, as a render failure, exit 1.)
+      const std::string probe = a.out + ".tmp";
+      if (std::FILE* f = std::fopen(probe.c_str(), "wb")) {
+        std::fclose(f);
+        std::remove(probe.c_str());
+      } else {
+        throw InputError("--out " + a.out + ": cannot write there (" + std::strerror(errno) +
+                         ")");
+      }
     }
     // The frame nearest to --time, or the last one.
     std::optional<Frame> best;

@@ -145,7 +145,7 @@ void check_video_request(const Scene& scene) {
   if (find_ffmpeg().empty())
     throw InputError(
         "--video needs the ffmpeg command, which is not installed (apt-get "
-        "install ffmpeg); the PNG frames are written without it");
+        "install ffmpeg); without --video the run writes the PNG frames alone");
 }
 
 std::unique_ptr<RunObserver> make_frame_observer(const Scene& scene, const std::string& dir,

@@ -1,12 +1,15 @@
 // `drumsim render` and the frames of `drumsim run`, end to end on tiny hand-written runs.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include "common/files.h"
 #include "common/run_cli.h"
@@ -86,6 +89,31 @@ TEST(RenderCli, AnOutputPathThatCannotBeWrittenIsRefusedFirst) {
   const Result parent = drumsim("render " + d.string() + " --out " + (d / "no" / "x.png").string());
   EXPECT_EQ(parent.code, 2) << parent.output;
   EXPECT_NE(parent.output.find("no directory"), std::string::npos) << parent.output;
+  // A directory where nothing can be created (failed after the drawing, exit 1).
+  const Result proc = drumsim("render " + d.string() + " --out /proc/drumsim_x.png");
+  EXPECT_EQ(proc.code, 2) << proc.output;
+  EXPECT_NE(proc.output.find("--out /proc/drumsim_x.png: cannot write there"), std::string::npos)
+      << proc.output;
+}
+
+// Ctrl-C during --all stops after the frame being drawn, exit 130, and the frames written go
+// again (it drew every frame and exited 0, 2026-12-17 audit).
+TEST(RenderCli, AllFramesStopOnCtrlC) {
+  const fs::path d = fake_run("allint");
+  {
+    std::ofstream csv(d / "trajectory.csv", std::ios::app);
+    for (int k = 3; k < 3000; ++k)
+      for (int i = 0; i < 5; ++i)
+        csv << 0.05 * k << "," << i << "," << -0.01 + 0.005 * i << ",-0.026,0,0.1,0,0,0,0,0,0.002\n";
+  }
+  const pid_t pid = drumsim::test::spawn_drumsim(
+      {"render", d.string(), "--all", "--out", (d / "seq").string(), "--quiet"});
+  for (int k = 0; k < 2000 && !fs::exists(d / "seq" / "frame_000002.png"); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_TRUE(fs::exists(d / "seq" / "frame_000002.png")) << "no frames within 10 s";
+  kill(pid, SIGINT);
+  EXPECT_EQ(drumsim::test::wait_exit(pid), 130);
+  EXPECT_FALSE(fs::exists(d / "seq"));
 }
 
 // --out for one frame must end in .png: `--out RUN/trajectory.csv` (or the scene) replaced the
