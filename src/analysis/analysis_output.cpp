@@ -161,6 +161,7 @@ void add_analysis_summary(const CoatingAnalysis& a, const CoatingReport& r, nloh
   j["analysis_sample_interval_s"] = num(r.sample_interval_mean_s);
   j["samples_without_zone"] = r.samples_without_zone;
   if (!r.missing_trace_ids.empty()) j["alpha_trace_missing_ids"] = r.missing_trace_ids;
+  j["alpha_trace_ids"] = r.trace_ids;
 
   // Axial coverage.
   nlohmann::json bins = nlohmann::json::array();

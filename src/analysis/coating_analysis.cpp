@@ -8,6 +8,7 @@
 #include <ctime>
 #include <map>
 #include <numbers>
+#include <numeric>
 #include <string>
 
 #include "core/error.h"
@@ -35,6 +36,26 @@ double CoatingAnalysis::repose_window() const {
   if (analysis_.repose_window > 0) return analysis_.repose_window;
   const double revolution = drum_.omega != 0 ? 2 * std::numbers::pi / std::abs(drum_.omega) : 0;
   return std::max(kMinReposeWindow, 2 * revolution);
+}
+
+// No ids given: the three highest tablets within the spray zone's radius of the drum's axial
+// middle, in the first frame (the zone sits on the middle of the bed's surface, and axial mixing
+// is slow): traces with passes to show. Tablets 0, 1, 2 (the old default) lay at the bottom of
+// the fill and were never sprayed in the default scene's 10 s. Indices, highest first; fewer
+// than three tablets near the middle: the nearest to it fill up.
+std::vector<int> CoatingAnalysis::auto_trace_tablets(const FrameView& f) const {
+  std::vector<int> order(f.n);
+  std::iota(order.begin(), order.end(), 0);
+  const double half_zone = 0.5 * spray_.diameter;
+  auto near_middle = [&](int i) { return std::abs(f.pos[3 * i + 2]) <= half_zone; };
+  auto height = [&](int i) { return dot(Vec3::load(&f.pos[3 * i]), drum_.up); };
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    if (near_middle(a) != near_middle(b)) return near_middle(a);
+    if (near_middle(a)) return height(a) > height(b);
+    return std::abs(f.pos[3 * a + 2]) < std::abs(f.pos[3 * b + 2]);
+  });
+  order.resize(std::min<std::size_t>(order.size(), 3));
+  return order;
 }
 
 double CoatingAnalysis::z_mean(int i) const {
@@ -74,6 +95,7 @@ void CoatingAnalysis::add_frame(const FrameView& f) {
       else
         trace_index_.push_back(it->second);
     }
+    if (analysis_.alpha_trace_ids.empty()) trace_index_ = auto_trace_tablets(f);
   } else {
     if (f.n != static_cast<int>(ids_.size()) ||
         (f.n > 0 && std::memcmp(f.id, ids_.data(), sizeof(int) * f.n) != 0))
@@ -226,6 +248,7 @@ CoatingReport CoatingAnalysis::report() const {
   r.wall_s = std::chrono::duration<double>(busy_).count();
   r.cpu_s = busy_cpu_;
   r.missing_trace_ids = missing_trace_ids_;
+  for (int i : trace_index_) r.trace_ids.push_back(ids_[i]);
   if (window_samples_ > 1) r.sample_interval_mean_s = events_.window() / (window_samples_ - 1);
   if (window_samples_ > 0) r.candidates_mean = candidates_sum_ / window_samples_;
 

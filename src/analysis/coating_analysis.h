@@ -75,6 +75,7 @@ struct CoatingReport {
   double wall_s = 0;           // wall time spent in add_frame [s]
   double cpu_s = 0;            // thread CPU time spent in add_frame [s]
   std::vector<int> missing_trace_ids;
+  std::vector<int> trace_ids;  // the tablets alpha_trace.csv follows (given, or chosen)
 };
 
 class CoatingAnalysis {
@@ -119,6 +120,7 @@ class CoatingAnalysis {
 
  private:
   void place_zone(double t, const SurfaceFit& fit);
+  std::vector<int> auto_trace_tablets(const FrameView& f) const;
   void count_window_sample(double t, const FrameView& frame);
 
   SprayDef spray_;

@@ -86,7 +86,9 @@ struct SprayDef {
 struct AnalysisDef {
   double start = 0.0;                 // skip this much rotation time before counting [s]
   double debounce = 0.0;              // events closer than this merge (debounced stats) [s]
-  std::vector<int> alpha_trace_ids{0, 1, 2};  // tablets whose alpha(t) goes to alpha_trace.csv
+  // Tablets whose alpha(t) goes to alpha_trace.csv; empty: three chosen at the first frame, the
+  // highest near the axial middle (CoatingAnalysis::auto_trace_tablets).
+  std::vector<int> alpha_trace_ids;
   double repose_tolerance_deg = 1.0;  // steady state: angle stays within this band
   double cov_fit_start = 0.0;         // CoV(t) power-law fit from this coating time [s]; 0 = auto
   double repose_window = 0.0;         // steady state: moving-average width [s]; 0 = auto

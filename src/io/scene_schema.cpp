@@ -158,7 +158,9 @@ void visit_scene(SchemaVisitor& v, Scene& s) {
   v.number("debounce", s.analysis.debounce, Range::non_negative(), "s",
            "Events separated by less than this merge in the debounced statistics (0 = off).");
   v.int_list("alpha_trace_ids", s.analysis.alpha_trace_ids,
-             "Tablet ids whose alpha(t) goes to alpha_trace.csv.");
+             "Tablet ids whose alpha(t) goes to alpha_trace.csv; [] = three chosen at the "
+             "start: the highest tablets near the drum's axial middle, where the spray zone sits "
+             "(the summary's alpha_trace_ids names them).");
   v.number("repose_tolerance_deg", s.analysis.repose_tolerance_deg, Range::positive(), "deg",
            "Steady state: the repose angle stays within this band of its final mean.");
   v.number("repose_window", s.analysis.repose_window, Range::non_negative(), "s",

@@ -34,6 +34,30 @@ struct Frames {
   }
 };
 
+// No trace ids: the three highest tablets within the zone's radius (8 mm) of the axial middle,
+// highest first, chosen at the first frame and kept; the summary names them.
+TEST(CoatingAnalysis, WithoutTraceIdsTheHighestTabletsNearTheMiddleAreTraced) {
+  Scene scene = beam_scene();
+  scene.analysis.alpha_trace_ids.clear();
+  CoatingAnalysis a(scene);
+  // ids 10..15: (y, z) = near the middle at heights -0.02, -0.01, 0, -0.005; far out at y = 0.01
+  // (z = 0.02) and at the middle's edge beyond the zone (z = 0.009, y = 0.005).
+  std::vector<int> id{10, 11, 12, 13, 14, 15};
+  std::vector<double> pos{0, -0.02, 0.001, 0, -0.01, -0.002, 0, 0.0, 0.007,
+                          0, -0.005, 0,     0, 0.01, 0.02,    0, 0.005, 0.009};
+  std::vector<double> radius(6, 0.002);
+  FrameView f;
+  f.n = 6, f.id = id.data(), f.pos = pos.data(), f.radius = radius.data();
+  for (int k = 0; k < 3; ++k) {
+    f.t = 0.01 * k;
+    a.add_frame(f);
+    pos[3 * 0 + 1] = 0.05;  // tablet 10 rises later: the choice stays
+  }
+  EXPECT_EQ(a.report().trace_ids, (std::vector<int>{12, 13, 11}));
+  ASSERT_EQ(a.alpha_trace().size(), 9u);
+  EXPECT_EQ(a.alpha_trace()[0].id, 12);
+}
+
 TEST(CoatingAnalysis, TabletCrossingAFixedBeam) {
   CoatingAnalysis a(beam_scene());
   Frames fr;
