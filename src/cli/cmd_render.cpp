@@ -218,13 +218,31 @@ int run_render(const RenderArgs& a) {
     double t_first = NAN, t_last = NAN;
     std::signal(SIGINT, on_render_signal);
     std::signal(SIGTERM, on_render_signal);
+    // Coating colours on one scale for the whole sequence, the run's final largest surface time
+    // rounded up (each frame scaled to its own maximum: 0-0.2 s at t = 0.2, 0-1 s at t = 1, so
+    // a video's colours did not compare; 2026-12-17 walkthrough). A first pass finds it.
+    RenderSettings sequence = settings;
+    if (sequence.color == RenderColor::kCoating) {
+      AnalysisReplay first_pass(scene);
+      read_trajectory_csv(traj.string(), [&](const Frame& f) {
+        if (g_render_stop.load()) throw Interrupted("before the first frame; nothing written");
+        try {
+          first_pass.feed(f);
+        } catch (const InputError& e) {
+          throw InputError(traj.string() + ": " + e.what());
+        }
+      });
+      double hi = 0;
+      for (double v : first_pass.current().coating) hi = std::max(hi, v);
+      sequence.coating_max = nice_ceil(hi);
+    }
     read_trajectory_csv(traj.string(), [&](const Frame& f) {
       if (g_render_stop.load())
         throw Interrupted("after " + std::to_string(frames) +
                           " frames; those written were removed again");
       feed(f);
       auto t0 = Clock::now();
-      const Image img = render_frame(renderer, scene, f, replay.current(), settings, speed_max);
+      const Image img = render_frame(renderer, scene, f, replay.current(), sequence, speed_max);
       draw_s += seconds_since(t0);
       char name[32];
       std::snprintf(name, sizeof name, "frame_%06d.png", frames);
