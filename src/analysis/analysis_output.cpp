@@ -171,7 +171,7 @@ void add_analysis_summary(const CoatingAnalysis& a, const CoatingReport& r, nloh
                     {"tablets", b.tablets},
                     {"fraction_sprayed", num(b.fraction_sprayed)},
                     {"surface_time_mean_s", num(b.surface_time_mean_s)}});
-  j["axial_coverage"] = {{"zone_axial_extent_m", r.zone_axial_extent_m},
+  j["axial_coverage"] = {{"zone_axial_extent_m", num(r.zone_axial_extent_m)},
                          {"zone_fraction_of_length", num(r.zone_fraction_of_length)},
                          {"axial_displacement_rms_m", num(r.axial_displacement_rms_m)},
                          {"bins_by_mean_z", bins}};

@@ -293,9 +293,12 @@ CoatingReport CoatingAnalysis::report() const {
   // Axial coverage: the zone's axial extent, and sprayed fractions per axial bin (mean z).
   const Vec3 d = r.spray_direction_mean;
   const double dz = dot(d, drum_.axis);
-  r.zone_axial_extent_m = spray_.diameter * std::sqrt(std::max(0.0, 1 - dz * dz));
+  // (no sample had a zone: no direction, no extent; it reported the full diameter)
+  r.zone_axial_extent_m =
+      zoned > 0 ? spray_.diameter * std::sqrt(std::max(0.0, 1 - dz * dz)) : NAN;
   const double length = 2 * drum_.half_length;
-  r.zone_fraction_of_length = std::min(1.0, r.zone_axial_extent_m / length);
+  r.zone_fraction_of_length =
+      zoned > 0 ? std::min(1.0, r.zone_axial_extent_m / length) : NAN;
   const int n = events_.n();
   if (window_samples_ > 0 && n > 0) {
     std::vector<int> cnt(kAxialBins, 0), sprayed(kAxialBins, 0);

@@ -67,7 +67,7 @@ struct CoatingReport {
   double spray_center_rms_m = NAN;               // rms distance from the mean centre [m]
   int samples = 0, window_samples = 0, samples_without_zone = 0;
   double sample_interval_mean_s = NAN;
-  double zone_axial_extent_m = 0, zone_fraction_of_length = NAN;
+  double zone_axial_extent_m = NAN, zone_fraction_of_length = NAN;  // NaN: no zone
   std::vector<AxialBin> axial_bins;
   double axial_displacement_rms_m = NAN;  // rms of z_end - z_start over the window [m]
   double candidates_mean = NAN;

@@ -335,6 +335,13 @@ TEST(Cli, ARunThatSpraysNoTabletSaysWhy) {
   EXPECT_NE(few.output.find("warning: no spray zone in any of the 52 samples"),
             std::string::npos)
       << few.output;
+  // No zone in any sample: the zone's axial extent is unknown (it reported the full diameter).
+  {
+    std::ifstream in(d / "few" / "summary.json");
+    const nlohmann::json s = nlohmann::json::parse(in);
+    EXPECT_TRUE(s["axial_coverage"]["zone_axial_extent_m"].is_null()) << s["axial_coverage"];
+    EXPECT_TRUE(s["axial_coverage"]["zone_fraction_of_length"].is_null()) << s["axial_coverage"];
+  }
   // analyze of the same run says so too (it was silent); the trajectory's frames are coarser.
   const Result again = drumsim("analyze " + (d / "few" / "trajectory.csv").string() + " --scene " +
                                (d / "few" / "scene.resolved.toml").string() + " -q --out " +
