@@ -73,6 +73,12 @@ TEST(LiggghtsAnalyze, StatisticsFromTheDumpsEqualTheRunsOwn) {
   int compared = 0;
   for (auto it = off.begin(); it != off.end(); ++it) {
     if (!on.contains(it.key()) || is_timing(it.key()) || it.key() == "scene") continue;
+    if (it.key() == "alpha_trace_ids") {  // the same tablets, in the dump's ids: tablet id + 1
+      ASSERT_EQ(it.value().size(), on[it.key()].size());
+      for (std::size_t k = 0; k < it.value().size(); ++k)
+        EXPECT_EQ(it.value()[k].get<int>(), on[it.key()][k].get<int>() + 1) << k;
+      continue;
+    }
     EXPECT_EQ(on[it.key()], it.value()) << it.key();
     ++compared;
   }
