@@ -151,7 +151,8 @@ def table(series, rows, backend, metric):
                   and (ckey is None or number(r[ckey]) == number(cv))]
             if ys:
                 m, s = mean_std(ys)
-                pts.append((number(xv), m, s, len(ys)))
+                # (the seeds that have a value: a run without one is not a seed of the mean)
+                pts.append((number(xv), m, s, sum(1 for y in ys if not math.isnan(y))))
         out[cv] = pts
     return out
 

@@ -47,12 +47,15 @@ std::vector<int> CoatingAnalysis::auto_trace_tablets(const FrameView& f) const {
   std::vector<int> order(f.n);
   std::iota(order.begin(), order.end(), 0);
   const double half_zone = 0.5 * spray_.diameter;
-  auto near_middle = [&](int i) { return std::abs(f.pos[3 * i + 2]) <= half_zone; };
+  // The zone's axial place: the nozzle's point when one is given, else the middle (the surface
+  // fit centres the zone there).
+  const double z0 = spray_.center_mode == SprayCenter::kPoint ? dot(spray_.center, drum_.axis) : 0;
+  auto near_middle = [&](int i) { return std::abs(f.pos[3 * i + 2] - z0) <= half_zone; };
   auto height = [&](int i) { return dot(Vec3::load(&f.pos[3 * i]), drum_.up); };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     if (near_middle(a) != near_middle(b)) return near_middle(a);
     if (near_middle(a)) return height(a) > height(b);
-    return std::abs(f.pos[3 * a + 2]) < std::abs(f.pos[3 * b + 2]);
+    return std::abs(f.pos[3 * a + 2] - z0) < std::abs(f.pos[3 * b + 2] - z0);
   });
   order.resize(std::min<std::size_t>(order.size(), 3));
   return order;

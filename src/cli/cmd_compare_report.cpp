@@ -41,7 +41,8 @@ constexpr MetricDef kMetrics[] = {
      "%.3g"},
     {"step_s", "Time step the backend integrated with", "s", "%.3g"},
     {"max_overlap_ratio", "Largest overlap / radius (incl. inherited packing)", "-", "%.3f"},
-    {"steady_after_s", "Bed steady from (repose test; missing = not steady)", "s", "%.2f"},
+    {"steady", "Seeds whose bed was steady (repose test; fraction)", "-", "%.2f"},
+    {"steady_after_s", "Bed steady from (over the steady seeds)", "s", "%.2f"},
 };
 
 // Bounce-check quantities: key, label, unit, format, measured(checks), target(checks).
@@ -76,7 +77,10 @@ constexpr CheckDef kChecks[] = {
 // even when it holds null (a NaN statistic), so a same-named nested field never stands in.
 double find_number(const json& j, const std::string& key, int depth = 0) {
   if (!j.is_object() || depth > 3) return NAN;
-  if (auto it = j.find(key); it != j.end()) return it->is_number() ? it->get<double>() : NAN;
+  if (auto it = j.find(key); it != j.end()) {
+    if (it->is_boolean()) return it->get<bool>() ? 1.0 : 0.0;  // (a fraction over seeds)
+    return it->is_number() ? it->get<double>() : NAN;
+  }
   for (const auto& [k, v] : j.items())
     if (v.is_object() && k != "compare") {
       const double x = find_number(v, key, depth + 1);

@@ -187,9 +187,9 @@ int run_render(const RenderArgs& a) {
   }
 
   // A frame the analysis cannot take (other tablets than the first frame's): name the file.
-  auto feed = [&](const Frame& f) {
+  auto feed = [&](AnalysisReplay& into, const Frame& f) {
     try {
-      replay.feed(f);
+      into.feed(f);
     } catch (const InputError& e) {
       throw InputError(traj.string() + ": " + e.what());
     }
@@ -226,11 +226,7 @@ int run_render(const RenderArgs& a) {
       AnalysisReplay first_pass(scene);
       read_trajectory_csv(traj.string(), [&](const Frame& f) {
         if (g_render_stop.load()) throw Interrupted("before the first frame; nothing written");
-        try {
-          first_pass.feed(f);
-        } catch (const InputError& e) {
-          throw InputError(traj.string() + ": " + e.what());
-        }
+        feed(first_pass, f);
       });
       double hi = 0;
       for (double v : first_pass.current().coating) hi = std::max(hi, v);
@@ -240,7 +236,7 @@ int run_render(const RenderArgs& a) {
       if (g_render_stop.load())
         throw Interrupted("after " + std::to_string(frames) +
                           " frames; those written were removed again");
-      feed(f);
+      feed(replay, f);
       auto t0 = Clock::now();
       const Image img = render_frame(renderer, scene, f, replay.current(), sequence, speed_max);
       draw_s += seconds_since(t0);
@@ -262,6 +258,10 @@ int run_render(const RenderArgs& a) {
           frames > 1 ? std::clamp((frames - 1) / (t_last - t_first), 1.0, 60.0) : 1.0;
       const std::string mp4 = (out / "video.mp4").string();
       encode_video((out / "frame_%06d.png").string(), fps, mp4, (out / "ffmpeg.log").string());
+      if (g_render_stop.load()) {  // (ffmpeg took the Ctrl-C too: its video may be cut short)
+        fs::remove(mp4);
+        throw Interrupted("while encoding the video; the frames written were removed again");
+      }
       if (!a.quiet) std::fprintf(stderr, "drumsim: wrote %s (%.3g frames/s)\n", mp4.c_str(), fps);
     }
     written.keep = true;
@@ -296,7 +296,7 @@ int run_render(const RenderArgs& a) {
     std::optional<Frame> best;
     Coloring best_coloring;
     read_trajectory_csv(traj.string(), [&](const Frame& f) {
-      feed(f);
+      feed(replay, f);
       // Nearest; a tie (also when T is so far off that the differences round alike) goes to
       // the frame on T's side, so a T past the run gives the last frame, not the first.
       const double d = best ? std::abs(f.t - a.time) : 0;

@@ -160,8 +160,9 @@ static void check_sweep_files(const std::string& dir) {
   std::getline(csv, header);
   if (header.rfind("case,series,backend,seed,status,dir,error", 0) != 0)
     throw InputError(csv_path + ": line 1: not the results header (case,series,backend,...)");
-  if (csv.eof())  // the file ends inside its header: cut off (no rows, plots drawn of nothing)
-    throw InputError(csv_path + ": line 1: the header is cut off (the file ends inside it)");
+  if (csv.eof())  // the file ends in its header line: cut off (no rows, plots drawn of nothing)
+    throw InputError(csv_path + ": line 1: the file ends in its header line (cut off?); "
+                     "drumsim sweep writes the header, a newline and a row per run");
   // A directory where the script writes a file (a Python traceback).
   std::error_code ec;
   if (std::filesystem::is_directory(dir + "/trends.md", ec))

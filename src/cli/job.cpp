@@ -143,11 +143,7 @@ Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,
 
 namespace {
 
-std::uint64_t fingerprint_of(const Scene& scene) {
-  Scene anonymous = scene;
-  anonymous.name.clear();
-  return scene_fingerprint(scene_to_toml(anonymous));
-}
+
 
 // FNV-1a of a file's bytes (0 when unreadable): initial.csv as the run wrote it, so that a
 // resume can tell that the packing it reads is the one the run started from.
@@ -291,7 +287,7 @@ std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prep
   scene = load_scene(scene_path);
   std::vector<std::uint8_t> payload = read_checkpoint(dir + "/checkpoint.bin");
   BlobReader r(payload.data(), payload.size(), dir + "/checkpoint.bin");
-  if (r.get<std::uint64_t>() != fingerprint_of(scene))
+  if (r.get<std::uint64_t>() != scene_identity(scene))
     throw InputError(dir + "/checkpoint.bin: the checkpoint belongs to another scene than " +
                      scene_path);
   backend = r.get_string();
@@ -329,9 +325,32 @@ void warn_of_intervals_below_the_step(const Model& model, const std::vector<RunO
   }
 }
 
+// Whether `name` is one of drumsim render's default outputs: the directory render_<camera> of
+// --all, or the file render_<camera>_<colours>_t<T>.png ("%.2f" seconds).
+bool is_render_output(const std::string& name, bool is_directory) {
+  for (const char* camera : {"end", "oblique", "nozzle"}) {
+    const std::string stem = std::string("render_") + camera;
+    if (name == stem) return is_directory;
+    if (is_directory || name.rfind(stem + "_", 0) != 0) continue;
+    for (const char* colours : {"uniform", "id", "alpha", "coating", "speed"}) {
+      const std::string head = stem + "_" + colours + "_t";
+      if (name.rfind(head, 0) != 0 || name.size() < head.size() + 5 ||
+          name.compare(name.size() - 4, 4, ".png") != 0)
+        continue;
+      const std::string t = name.substr(head.size(), name.size() - head.size() - 4);
+      const std::size_t dot = t.find_first_not_of("0123456789");  // digits, '.', two digits
+      if (dot != std::string::npos && dot > 0 && t[dot] == '.' && t.size() == dot + 3 &&
+          t.find_first_not_of("0123456789", dot + 1) == std::string::npos)
+        return true;
+    }
+  }
+  return false;
+}
+
 // A new run into the directory of an earlier one (it has scene.resolved.toml): the earlier
 // run's outputs go first, or those this run does not write (a trajectory it turns off, frames,
-// a checkpoint) would stay beside its own and describe another run. Other files are kept.
+// a checkpoint) would stay beside its own and describe another run; so do analyze's and
+// render's by their default names. Other files are kept.
 void remove_earlier_outputs(const std::string& dir, bool keep_deck) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -344,11 +363,13 @@ void remove_earlier_outputs(const std::string& dir, bool keep_deck) {
   }
   fs::remove_all(dir + "/frames", ec);
   // What `drumsim analyze` and `drumsim render` made of the earlier run, by their default names
-  // (analysis/, render_<camera>/, render_<camera>_<colours>_t<time>.png): they describe it.
-  fs::remove_all(dir + "/analysis", ec);
+  // only (analysis/ holding a summary.json, render_<camera>/, render_<camera>_<colours>_t<time>
+  // .png): they describe it. A user's render_notes.md or analysis/ of notes stays.
+  if (fs::exists(dir + "/analysis/summary.json", ec)) fs::remove_all(dir + "/analysis", ec);
   std::vector<fs::path> renders;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
-    if (it->path().filename().string().rfind("render_", 0) == 0) renders.push_back(it->path());
+    if (is_render_output(it->path().filename().string(), it->is_directory(ec)))
+      renders.push_back(it->path());
   for (const fs::path& p : renders) fs::remove_all(p, ec);
   // An exported or run deck (a DEM run left it); LIGGGHTS' own init has just replaced it.
   if (!keep_deck) fs::remove_all(dir + "/liggghts", ec);
@@ -436,7 +457,7 @@ nlohmann::json run_job(const Scene& scene, const Prepared& prepared, const JobOp
   }
 
   CheckpointObserver checkpoint(dir + "/checkpoint.bin", scene.output.checkpoint_interval,
-                                fingerprint_of(scene), *backend, list, scene.name,
+                                scene_identity(scene), *backend, list, scene.name,
                                 prepared.settle);
   if (checkpointable) list.push_back(&checkpoint);
   warn_of_intervals_below_the_step(model, list);

@@ -22,12 +22,17 @@ AtomicFile AtomicFile::resume(std::string path, long offset) {
   f.path_ = std::move(path);
   f.tmp_ = f.path_ + ".tmp";
   // A run killed in its final phase (its outputs renamed, summary.json not yet written) left
-  // the whole file under its own name: the same bytes as the temporary had, and more, so it
-  // is taken back (and cut to the checkpoint's length below). Resume refused this run.
+  // the whole file under its own name: the same bytes as the temporary had, and more, so a copy
+  // of it is taken back (and cut to the checkpoint's length below). A copy, not the file: a
+  // resume that fails later removes its temporary, and the finished file must survive that.
+  // Resume refused this run before.
   std::error_code ec;
-  if (!std::filesystem::exists(f.tmp_, ec) && std::filesystem::is_regular_file(f.path_, ec))
-    std::filesystem::rename(f.path_, f.tmp_, ec);
-  if (std::filesystem::is_directory(f.tmp_, ec))
+  namespace fs = std::filesystem;
+  if (!fs::exists(f.tmp_, ec) && fs::is_regular_file(f.path_, ec) &&
+      fs::file_size(f.path_, ec) >= static_cast<std::uintmax_t>(offset) &&
+      !fs::copy_file(f.path_, f.tmp_, ec))
+    fs::remove(f.tmp_, ec);  // (a disk too full for the copy: no partial temporary stays)
+  if (fs::is_directory(f.tmp_, ec))
     throw InputError(f.tmp_ + ": a directory, not the interrupted run's partial output");
   f.file_ = std::fopen(f.tmp_.c_str(), "r+b");
   if (!f.file_) throw InputError(f.tmp_ + ": partial output of the interrupted run is missing");

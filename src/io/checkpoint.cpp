@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/scene_io.h"
 
 namespace drumsim {
 
@@ -87,6 +88,12 @@ std::vector<std::uint8_t> read_checkpoint(const std::string& path) {
 
 std::uint64_t scene_fingerprint(const std::string& text) {
   return fnv1a(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+}
+
+std::uint64_t scene_identity(const Scene& scene) {
+  Scene anonymous = scene;
+  anonymous.name.clear();
+  return scene_fingerprint(scene_to_toml(anonymous));
 }
 
 }  // namespace drumsim

@@ -12,6 +12,7 @@
 
 #include "core/blob.h"
 #include "core/model.h"
+#include "core/scene.h"
 
 namespace drumsim {
 
@@ -33,5 +34,8 @@ void write_checkpoint(const std::string& path, const std::vector<std::uint8_t>& 
 std::vector<std::uint8_t> read_checkpoint(const std::string& path);
 
 std::uint64_t scene_fingerprint(const std::string& resolved_toml);
+// A scene's fingerprint as runs record and compare it: its resolved text without its name (the
+// file's stem, which names the run directory and changes no result).
+std::uint64_t scene_identity(const Scene& scene);
 
 }  // namespace drumsim

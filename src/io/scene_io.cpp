@@ -696,12 +696,14 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open scene file for reading");
   // At most kMaxSceneBytes (a scene is a few kB; /dev/zero was read until memory ran out).
-  constexpr std::streamsize kMaxSceneBytes = 16 << 20;
-  std::string text(static_cast<std::size_t>(kMaxSceneBytes) + 1, '\0');
-  in.read(text.data(), kMaxSceneBytes + 1);
-  text.resize(static_cast<std::size_t>(in.gcount()));
-  if (static_cast<std::streamsize>(text.size()) > kMaxSceneBytes)
-    throw InputError(path + ": larger than 16 MiB; not a scene file");
+  constexpr std::size_t kMaxSceneBytes = 16 << 20;
+  std::string text;
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    text.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxSceneBytes)
+      throw InputError(path + ": larger than 16 MiB; not a scene file");
+  }
   // A file with no keys at all (empty, blanks or comments: a failed copy, a truncated file) ran
   // the default scene silently. Every key has a default, but not the whole file.
   try {

@@ -166,11 +166,7 @@ void apply_study_override(toml::table& root, const std::string& key, const std::
   parsed.get("v")->visit([&](auto& x) { t->insert_or_assign(sub, x); });
 }
 
-std::uint64_t fingerprint(const Scene& scene) {
-  Scene anonymous = scene;
-  anonymous.name.clear();
-  return scene_fingerprint(scene_to_toml(anonymous));
-}
+std::uint64_t fingerprint(const Scene& scene) { return scene_identity(scene); }
 
 // A fill given as a fraction becomes its tablet count, so that "fill 0.30" and "911 tablets"
 // are the same scene. Errors name keys; the caller says where.

@@ -31,10 +31,16 @@ using Clock = std::chrono::steady_clock;
 // Thrown from the settling progress callback to abandon settling on an interrupt.
 struct SettleInterrupted {};
 
-std::uint64_t fingerprint(const Scene& scene) {
-  Scene anonymous = scene;
-  anonymous.name.clear();
-  return scene_fingerprint(scene_to_toml(anonymous));
+std::uint64_t fingerprint(const Scene& scene) { return scene_identity(scene); }
+
+// What makes an earlier sweep's run directory this run's: the scene up to its name and
+// analysis.alpha_trace_ids (which tablets alpha_trace.csv follows changes no statistic; its
+// default changed on 2026-12-17, from [0, 1, 2] to [] = chosen, which made every earlier
+// sweep's finished runs "another scene" and dropped their checkpoints).
+std::uint64_t run_identity(const Scene& scene) {
+  Scene traced_alike = scene;
+  traced_alike.analysis.alpha_trace_ids.clear();
+  return scene_identity(traced_alike);
 }
 
 // Runs whose settled packing is the same: equal scenes up to the drum speed (which only sets
@@ -64,7 +70,8 @@ struct Found {
 // Whether a finished run's directory (its summary read) holds `run`: same scene, same backend.
 bool same_run(const StudyRun& run, const std::string& dir, const nlohmann::json& summary) {
   const Scene done = load_scene(dir + "/scene.resolved.toml");
-  return fingerprint(done) == fingerprint(run.scene) && summary.value("backend", "") == run.backend;
+  return run_identity(done) == run_identity(run.scene) &&
+         summary.value("backend", "") == run.backend;
 }
 
 Found inspect(const StudyRun& run, const std::string& dir) {
@@ -86,7 +93,7 @@ Found inspect(const StudyRun& run, const std::string& dir) {
     try {
       std::string backend;
       f.payload = load_resume(dir, f.scene, f.prepared, backend);
-      if (fingerprint(f.scene) != fingerprint(run.scene) || backend != run.backend)
+      if (run_identity(f.scene) != run_identity(run.scene) || backend != run.backend)
         throw InputError("the checkpoint belongs to another scene or backend");
       f.kind = Found::kResume;
     } catch (const InputError& e) {

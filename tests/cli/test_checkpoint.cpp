@@ -106,9 +106,21 @@ TEST_F(Checkpoint, ARunKilledWhileWritingItsOutputsResumes) {
   fs::remove(d / "summary.json");
   ASSERT_TRUE(fs::exists(d / "checkpoint.bin"));
   ASSERT_FALSE(fs::exists(d / "trajectory.csv.tmp"));
+  // Rows past the checkpoint, which the resume must cut (they are not the run's).
+  { std::ofstream(d / "trajectory.csv", std::ios::app) << "junk past the checkpoint\n"; }
+  const std::string whole = read_text(d / "trajectory.csv");
+  // A resume that fails leaves the finished file as it was, and no temporary (the file is taken
+  // back as a copy; the temporary of a failed resume is removed): here a damaged checkpoint.
+  const std::string good = read_text(d / "checkpoint.bin");
+  { std::ofstream(d / "checkpoint.bin", std::ios::binary | std::ios::app) << "x"; }
+  EXPECT_EQ(run_drumsim("run --resume " + d.string() + " --quiet").code, 2);
+  EXPECT_EQ(read_text(d / "trajectory.csv"), whole);
+  EXPECT_FALSE(fs::exists(d / "trajectory.csv.tmp"));
+  std::ofstream(d / "checkpoint.bin", std::ios::binary) << good;
   const auto r = run_drumsim("run --resume " + d.string() + " --quiet");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
+  EXPECT_LT(summary(d)["resumed_at_s"].get<double>(), summary(d)["simulated_s"].get<double>());
   EXPECT_EQ(read_text(d / "trajectory.csv"), read_text(ref_ / "trajectory.csv"));
   EXPECT_FALSE(fs::exists(d / "trajectory.csv.tmp"));
   fs::remove_all(d);
@@ -251,14 +263,10 @@ TEST_F(Checkpoint, CorruptedTruncatedOrForeignCheckpointsAreRefused) {
   std::ofstream(d / "scene.resolved.toml") << good_scene;
   fs::remove(d / "checkpoint.bin");
   refused("checkpoint.bin: no checkpoint");
-  // The control: with the good checkpoint back, its checks pass and the run resumes (from the
-  // finished trajectory, as after a kill in the final phase) to the same end.
+  // The control: with the good checkpoint back its checks pass, and the resume stops only at
+  // the partial output, here missing under either name (ARunKilledWhileWritingItsOutputsResumes
+  // resumes from the finished one).
   std::ofstream(d / "checkpoint.bin", std::ios::binary) << good;
-  const auto r = run_drumsim("run --resume " + d.string() + " --quiet");
-  EXPECT_EQ(r.code, 0) << r.output;
-  EXPECT_EQ(summary(d)["state_hash"], summary(ref_)["state_hash"]);
-  // Without the trajectory under either name the partial output is missing.
-  fs::remove(d / "summary.json");
   fs::remove(d / "trajectory.csv");
   refused("partial output of the interrupted run is missing");
 }

@@ -391,6 +391,12 @@ TEST(Cli, ARelativeInitialCsvSurvivesTheResolvedScene) {
   const Result first = drumsim("run " + (d / "sub" / "s.toml").string() + quick + " --out " +
                                (d / "elsewhere" / "r1").string());
   ASSERT_EQ(first.code, 0) << first.output;
+  {  // Given tablets do not settle: settle_at_rest is null, not false ("not at rest").
+    std::ifstream in(d / "elsewhere" / "r1" / "summary.json");
+    const nlohmann::json s = nlohmann::json::parse(in);
+    EXPECT_FALSE(s["settled"].get<bool>());
+    EXPECT_TRUE(s["settle_at_rest"].is_null()) << s["settle_at_rest"];
+  }
   const std::string resolved = read_text(d / "elsewhere" / "r1" / "scene.resolved.toml");
   EXPECT_NE(resolved.find("initial = \"" + fs::absolute(d / "sub" / "init.csv").string() + "\""),
             std::string::npos)
@@ -511,6 +517,7 @@ TEST(Cli, ARunIntoAnEarlierRunsDirectoryRemovesItsOutputs) {
   fs::create_directories(d / "out" / "render_end");
   write(d / "out" / "render_end_coating_t0.05.png", "png\n");
   write(d / "out" / "renders.txt", "mine too\n");
+  write(d / "out" / "render_notes.md", "mine as well\n");  // render_ but not render's name
   const Result again = drumsim(run + " --set output.trajectory_interval=0");
   ASSERT_EQ(again.code, 0) << again.output;
   EXPECT_FALSE(fs::exists(d / "out" / "trajectory.csv"));
@@ -520,6 +527,7 @@ TEST(Cli, ARunIntoAnEarlierRunsDirectoryRemovesItsOutputs) {
   EXPECT_TRUE(fs::exists(d / "out" / "summary.json"));
   EXPECT_EQ(read_text(d / "out" / "notes.txt"), "mine\n");
   EXPECT_EQ(read_text(d / "out" / "renders.txt"), "mine too\n");
+  EXPECT_EQ(read_text(d / "out" / "render_notes.md"), "mine as well\n");
 }
 
 // Standard output that cannot be written (a full disk) is an error, not exit 0.

@@ -30,7 +30,7 @@ const std::vector<std::string> kMetrics = {
     "cov",                     "fraction_never_sprayed",  "wall_s",
     "wall_s_per_simulated_s",  "particle_steps_per_s",    "cpu_s_per_simulated_s",
     "particle_steps_per_cpu_s", "step_s",                 "max_overlap_ratio",
-    "steady_after_s"};
+    "steady",                  "steady_after_s"};
 // Quantities compare measures itself: always a number.
 const std::vector<std::string> kAlwaysPresent = {
     "bed_surface_angle_deg", "bed_centroid_angle_deg", "wall_s", "wall_s_per_simulated_s",
@@ -92,6 +92,10 @@ void check_json(const fs::path& dir) {
     }
     EXPECT_TRUE(m["relative_difference"].contains("bullet")) << key;
   }
+  // The steady row is the fraction of seeds with a steady bed: these 0.2 s runs, shorter than
+  // twice the smoothing window, are never steady.
+  for (const std::string& b : kBackends)
+    EXPECT_EQ(metrics["steady"]["backends"][b]["mean"], 0.0) << metrics["steady"].dump();
   for (const std::string& key : kAlwaysPresent)
     for (const std::string& b : kBackends) {
       EXPECT_TRUE(metrics[key]["backends"][b]["mean"].is_number()) << key << " " << b;

@@ -347,6 +347,32 @@ TEST(Sweep, ADroppedCheckpointIsWarnedAboutEvenQuietly) {
   EXPECT_TRUE(fs::exists(run / "summary.json"));
 }
 
+// A finished run of an earlier sweep whose scene differs only in analysis.alpha_trace_ids (the
+// default was [0, 1, 2] until 2026-12-17) is this run, done: it aborted the sweep as "another
+// scene" (and dropped checkpoints). A real change of the scene still is another run.
+TEST(Sweep, AnEarlierRunWithOtherTraceIdsIsDone) {
+  const fs::path d = tiny_study("traceids", 0.05);
+  const std::string sweep =
+      "sweep " + (d / "tiny.toml").string() + " -q --no-plots --out " + (d / "out").string();
+  ASSERT_EQ(drumsim(sweep).code, 0);
+  const fs::path run = d / "out" / "runs" / "rpm50-count40" / "dem-seed1";
+  std::string scene = read_text(run / "scene.resolved.toml");
+  const std::size_t at = scene.find("alpha_trace_ids = []");
+  ASSERT_NE(at, std::string::npos) << scene;
+  scene.replace(at, 20, "alpha_trace_ids = [0, 1, 2]");
+  std::ofstream(run / "scene.resolved.toml") << scene;
+  const std::string before = read_text(run / "summary.json");
+  const Result again = drumsim(sweep);
+  EXPECT_EQ(again.code, 0) << again.output;
+  EXPECT_EQ(read_text(run / "summary.json"), before);  // not run again
+  scene.replace(scene.find("rpm = 50.0"), 10, "rpm = 51.0");
+  std::ofstream(run / "scene.resolved.toml") << scene;
+  const Result other = drumsim(sweep);
+  EXPECT_EQ(other.code, 2) << other.output;
+  EXPECT_NE(other.output.find("was run with another scene or backend"), std::string::npos)
+      << other.output;
+}
+
 // --plots-only on a damaged sweep directory: an input error naming the file, not a traceback
 // from plot_study.py (exit 1).
 TEST(Sweep, PlotsOnlyOnDamagedFilesNamesTheFile) {
@@ -400,7 +426,8 @@ TEST(Sweep, PlotsOnlyOnDamagedFilesNamesTheFile) {
   std::ofstream(d / "results.csv") << "case,series,backend,seed,status,dir,error,surface_ti";
   const Result cut = drumsim("sweep -q --plots-only " + d.string());
   EXPECT_EQ(cut.code, 2) << cut.output;
-  EXPECT_NE(cut.output.find("results.csv: line 1: the header is cut off"), std::string::npos)
+  EXPECT_NE(cut.output.find("results.csv: line 1: the file ends in its header line"),
+            std::string::npos)
       << cut.output;
   std::ofstream(d / "results.csv") << header;
   fs::create_directory(d / "trends.md");
