@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -93,7 +94,7 @@ class TomlReader final : public SchemaVisitor {
   void integer(const char* key, int& v, Range r, const char*) override {
     const toml::node* n = find(key);
     if (!n) return;
-    if (!n->is_integer()) fail(n, key, "expected an integer, got " + type_name(n));
+    if (!n->is_integer()) fail(n, key, wrong_type(n, "an integer"));
     const auto x = *n->value<std::int64_t>();
     if (!r.contains(static_cast<double>(x)))
       fail(n, key, std::to_string(x) + " is out of range " + r.describe());
@@ -102,7 +103,7 @@ class TomlReader final : public SchemaVisitor {
   void seed(const char* key, std::uint64_t& v, const char*) override {
     const toml::node* n = find(key);
     if (!n) return;
-    if (!n->is_integer()) fail(n, key, "expected an integer, got " + type_name(n));
+    if (!n->is_integer()) fail(n, key, wrong_type(n, "an integer"));
     const auto x = *n->value<std::int64_t>();
     if (x < 0) fail(n, key, "must be >= 0");
     v = static_cast<std::uint64_t>(x);
@@ -233,6 +234,20 @@ class TomlReader final : public SchemaVisitor {
   [[noreturn]] void fail(const toml::node* n, const char* key, const std::string& msg) const {
     fail_at(n, join(path_, key), msg);
   }
+  // A wrong type, said with what would have been right: a --set value that is not a TOML number
+  // arrives as a string (".5", "5.", "1e400" read "expected a number, got a string").
+  static std::string wrong_type(const toml::node* n, const char* expected) {
+    std::string text = std::string("expected ") + expected + ", got " + type_name(n);
+    if (const auto* str = n->as_string()) {
+      const std::string& v = str->get();
+      char* end = nullptr;
+      std::strtod(v.c_str(), &end);
+      if (!v.empty() && end == v.c_str() + v.size())
+        text += " '" + v + "', which is not a TOML number: write digits on both sides of a " +
+                "decimal point (0.5, 5.0), integers within +-9.2e18, numbers within +-1.8e308";
+    }
+    return text;
+  }
   static std::string type_name(const toml::node* n) {
     switch (n->type()) {
       case toml::node_type::string: return "a string";
@@ -245,7 +260,7 @@ class TomlReader final : public SchemaVisitor {
     }
   }
   double read_number(const toml::node* n, const char* key, Range r) const {
-    if (!n->is_number()) fail(n, key, "expected a number, got " + type_name(n));
+    if (!n->is_number()) fail(n, key, wrong_type(n, "a number"));
     const double x = *n->value<double>();
     if (!std::isfinite(x)) fail(n, key, "must be finite");
     if (!r.contains(x)) fail(n, key, format_toml_double(x) + " is out of range " + r.describe());

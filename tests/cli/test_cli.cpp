@@ -107,6 +107,23 @@ TEST(Cli, ARunIntoASweepOrCompareDirectoryIsRefused) {
   }
 }
 
+// A --set value that is no TOML number arrives as a string; the error says what TOML wants
+// (".5", "1e400" and a seed past 2^63 read only "expected a number, got a string").
+TEST(Cli, ASetValueThatIsNoTomlNumberSaysWhy) {
+  const std::string scene = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/small_drum.toml";
+  for (const char* set : {"drum.rpm=.5", "drum.rpm=1e400", "simulation.seed=18446744073709551615"}) {
+    const Result r = drumsim("run " + scene + " --set " + set);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("which is not a TOML number: write digits on both sides"),
+              std::string::npos)
+        << set << "\n" << r.output;
+  }
+  const Result word = drumsim("run " + scene + " --set drum.rpm=fast");
+  EXPECT_EQ(word.code, 2) << word.output;
+  EXPECT_NE(word.output.find("expected a number, got a string\n"), std::string::npos)
+      << word.output;
+}
+
 TEST(Cli, MissingSceneExitsTwo) {
   const Result r = drumsim("run /nonexistent/scene.toml");
   EXPECT_EQ(r.code, 2);
