@@ -194,6 +194,13 @@ Command add_analyze_command(CLI::App& app) {
         write_file_atomic(out + "/summary.json", summary.dump(2) + "\n");
         undo.disarm();
         warn_if_nothing_sprayed(summary);  // (run warned, analyze of the same run did not)
+        // A trajectory that ends before the run did (cut short, or a dump of part of it): the
+        // statistics cover less than the scene says, which only analysis_window_s showed.
+        if (prev_t < duration - std::max(1.5 * widest, 1e-9 * duration))
+          std::fprintf(stderr,
+                       "drumsim: warning: the frames end at t = %.4g s, before simulation.duration "
+                       "= %.4g s: the statistics cover [%.4g, %.4g] s only\n",
+                       prev_t, duration, scene.analysis.start, prev_t);
         if (!a->quiet) {
           print_results(summary);
           // The widest spacing, not the mean: a run's last frame comes early when the interval

@@ -124,6 +124,34 @@ TEST(Cli, ASetValueThatIsNoTomlNumberSaysWhy) {
       << word.output;
 }
 
+// A trajectory that ends (at a frame boundary) before the run did is analysed with a warning
+// naming the time it covers; the whole one without.
+TEST(Cli, AnalyzeOfATrajectoryCutShortSaysSo) {
+  const fs::path d = scratch("cut");
+  ASSERT_EQ(drumsim("run " + std::string(DRUMSIM_SOURCE_DIR) +
+                    "/scenes/small_drum.toml -q --set simulation.settle=0.1 --set "
+                    "simulation.duration=0.5 --out " + (d / "run").string())
+                .code,
+            0);
+  std::ifstream in(d / "run" / "summary.json");
+  const int n = nlohmann::json::parse(in)["n_tablets"].get<int>();
+  std::ifstream traj(d / "run" / "trajectory.csv");
+  std::ofstream cut(d / "cut.csv");
+  std::string line;
+  for (int k = 0; k < 1 + 5 * n && std::getline(traj, line); ++k) cut << line << "\n";  // 5 frames
+  cut.close();
+  const std::string scene = " --scene " + (d / "run" / "scene.resolved.toml").string() + " -q";
+  const Result r = drumsim("analyze " + (d / "cut.csv").string() + scene + " --out " +
+                           (d / "a1").string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: the frames end at t = 0.2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("before simulation.duration = 0.5 s"), std::string::npos) << r.output;
+  const Result whole = drumsim("analyze " + (d / "run" / "trajectory.csv").string() + scene +
+                               " --out " + (d / "a2").string());
+  EXPECT_EQ(whole.code, 0) << whole.output;
+  EXPECT_EQ(whole.output.find("frames end"), std::string::npos) << whole.output;
+}
+
 TEST(Cli, MissingSceneExitsTwo) {
   const Result r = drumsim("run /nonexistent/scene.toml");
   EXPECT_EQ(r.code, 2);
