@@ -16,6 +16,7 @@
 #include "core/drum_shape.h"
 #include "core/error.h"
 #include "io/scene_schema.h"
+#include "io/set_value.h"
 
 namespace drumsim {
 namespace {
@@ -481,16 +482,11 @@ std::string apply_override(toml::table& root, const std::string& assignment,
                          "each other (tablets.count, tablets.fill, tablets.initial); give one");
       t->erase(other);
     }
-  toml::table parsed;
-  try {
-    parsed = toml::parse("v = " + value);
-  } catch (const toml::parse_error&) {
-    parsed = toml::table{};
-    parsed.insert("v", value);
-  }
+  toml::table parsed = parse_set_value(key, value);
   parsed.get("v")->visit([&](auto& x) { t->insert_or_assign(parts.back(), x); });
   return key;
 }
+
 
 void validate(Scene& s, const TomlReader& r) {
   auto fail = [&](const std::string& key, const std::string& msg) {
@@ -757,6 +753,23 @@ std::string scene_schema_markdown() {
   DocWriter w;
   visit_scene(w, defaults);
   return w.str();
+}
+
+toml::table parse_set_value(const std::string& key, const std::string& value) {
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{};
+    parsed.insert("v", value);
+    return parsed;
+  }
+  const auto* text = parsed.get("v")->as_string();
+  const bool hash_kept = text && text->get().find('#') != std::string::npos;
+  if (value.find('#') != std::string::npos && !hash_kept)
+    throw InputError("command line (--set " + key + "=" + value + "): '#' starts a TOML comment, "
+                     "so the value would be cut there; quote it (\"...\") if it is text");
+  return parsed;
 }
 
 }  // namespace drumsim

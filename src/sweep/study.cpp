@@ -17,6 +17,7 @@
 #include "core/timestep.h"
 #include "io/checkpoint.h"
 #include "io/scene_io.h"
+#include "io/set_value.h"
 #include "sim/fill.h"
 #include "sim/prepare.h"
 
@@ -157,12 +158,7 @@ void apply_study_override(toml::table& root, const std::string& key, const std::
   if (!root.get("study")) root.insert("study", toml::table{});
   toml::table* t = root.get("study")->as_table();
   if (!t) throw InputError("command line (--set " + key + "): [study] is not a table");
-  toml::table parsed;
-  try {
-    parsed = toml::parse("v = " + value);
-  } catch (const toml::parse_error&) {
-    parsed.insert("v", value);
-  }
+  toml::table parsed = parse_set_value(key, value);
   parsed.get("v")->visit([&](auto& x) { t->insert_or_assign(sub, x); });
 }
 

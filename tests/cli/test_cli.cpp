@@ -118,6 +118,12 @@ TEST(Cli, ASetValueThatIsNoTomlNumberSaysWhy) {
               std::string::npos)
         << set << "\n" << r.output;
   }
+  // An unquoted '#' starts a TOML comment: 10#x ran at 10 rpm.
+  const Result hash = drumsim("run " + scene + " --set drum.rpm=10#x");
+  EXPECT_EQ(hash.code, 2) << hash.output;
+  EXPECT_NE(hash.output.find("(--set drum.rpm=10#x): '#' starts a TOML comment"),
+            std::string::npos)
+      << hash.output;
   const Result word = drumsim("run " + scene + " --set drum.rpm=fast");
   EXPECT_EQ(word.code, 2) << word.output;
   EXPECT_NE(word.output.find("expected a number, got a string\n"), std::string::npos)
