@@ -281,6 +281,10 @@ std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prep
                                       std::string& backend) {
   const std::string scene_path = dir + "/scene.resolved.toml";
   std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))  // (it said "scene.resolved.toml: not found")
+    throw InputError(dir + ": no such run directory to resume");
+  if (!std::filesystem::exists(scene_path, ec))
+    throw InputError(dir + ": not a run's directory (it has no scene.resolved.toml) to resume");
   if (std::filesystem::exists(dir + "/summary.json", ec) &&
       std::filesystem::exists(scene_path, ec))  // (an interrupted run writes no summary)
     throw InputError(dir + ": this run is complete (it has its summary.json): nothing to resume");

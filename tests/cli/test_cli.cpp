@@ -547,6 +547,18 @@ TEST(Cli, ResumeRefusesBackendAndOut) {
     EXPECT_EQ(r.code, 2) << extra << ": " << r.output;
     EXPECT_NE(r.output.find("remove --backend and --out"), std::string::npos) << r.output;
   }
+  // A directory that is not there, or not a run's ("scene.resolved.toml: scene file not found").
+  const Result none = drumsim("run --resume /tmp/no_such_run");
+  EXPECT_EQ(none.code, 2) << none.output;
+  EXPECT_NE(none.output.find("/tmp/no_such_run: no such run directory to resume"),
+            std::string::npos)
+      << none.output;
+  const fs::path d = scratch("not_a_run");
+  const Result other = drumsim("run --resume " + d.string());
+  EXPECT_EQ(other.code, 2) << other.output;
+  EXPECT_NE(other.output.find("not a run's directory (it has no scene.resolved.toml)"),
+            std::string::npos)
+      << other.output;
 }
 
 // A new run into an earlier run's directory: the earlier outputs it does not write itself (here
