@@ -487,7 +487,6 @@ std::string apply_override(toml::table& root, const std::string& assignment,
   return key;
 }
 
-
 void validate(Scene& s, const TomlReader& r) {
   auto fail = [&](const std::string& key, const std::string& msg) {
     r.fail_at(r.node_at(key), key, msg);

@@ -1,8 +1,9 @@
 // The value of a `--set key=value` override as TOML: for scenes (scene_io.cpp) and studies
 // (study.cpp) alike.
 #pragma once
-#include <string>
 #include <toml++/toml.h>
+
+#include <string>
 
 namespace drumsim {
 
