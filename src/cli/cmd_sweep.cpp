@@ -18,12 +18,12 @@
 #include "cli/job.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/input_file.h"
 #include "sim/runner.h"
 #include "sweep/plots.h"
 #include "sweep/results.h"
 #include "sweep/study.h"
 #include "sweep/sweep_runner.h"
-#include "io/input_file.h"
 
 namespace drumsim {
 namespace {

@@ -143,8 +143,6 @@ Prepared prepare_with_progress(const Scene& scene, bool progress, bool quiet,
 
 namespace {
 
-
-
 // FNV-1a of a file's bytes (0 when unreadable): initial.csv as the run wrote it, so that a
 // resume can tell that the packing it reads is the one the run started from.
 std::uint64_t file_fingerprint(const std::string& path) {
@@ -285,8 +283,7 @@ std::vector<std::uint8_t> load_resume(const std::string& dir, Scene& scene, Prep
     throw InputError(dir + ": no such run directory to resume");
   if (!std::filesystem::exists(scene_path, ec))
     throw InputError(dir + ": not a run's directory (it has no scene.resolved.toml) to resume");
-  if (std::filesystem::exists(dir + "/summary.json", ec) &&
-      std::filesystem::exists(scene_path, ec))  // (an interrupted run writes no summary)
+  if (std::filesystem::exists(dir + "/summary.json", ec))  // (an interrupted run writes none)
     throw InputError(dir + ": this run is complete (it has its summary.json): nothing to resume");
   scene = load_scene(scene_path);
   std::vector<std::uint8_t> payload = read_checkpoint(dir + "/checkpoint.bin");

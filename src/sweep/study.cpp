@@ -162,7 +162,6 @@ void apply_study_override(toml::table& root, const std::string& key, const std::
   parsed.get("v")->visit([&](auto& x) { t->insert_or_assign(sub, x); });
 }
 
-std::uint64_t fingerprint(const Scene& scene) { return scene_identity(scene); }
 
 // A fill given as a fraction becomes its tablet count, so that "fill 0.30" and "911 tablets"
 // are the same scene. Errors name keys; the caller says where.
@@ -496,7 +495,7 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
         } catch (const InputError& e) {
           throw InputError(s.where + ": " + desc + ": " + bare_message(e.what()));
         }
-        const std::uint64_t fp = fingerprint(scene);
+        const std::uint64_t fp = scene_identity(scene);
         auto [it, fresh] = by_scene.emplace(fp, static_cast<int>(st.points.size()));
         if (fresh) {
           StudyPoint p;
@@ -589,7 +588,7 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
       throw InputError(st.base_scene + ": " + e.what());
     }
     for (int k = 0; k < static_cast<int>(st.points.size()) && st.trace_point < 0; ++k)
-      if (fingerprint(st.points[k].scene) == fingerprint(b)) st.trace_point = k;
+      if (scene_identity(st.points[k].scene) == scene_identity(b)) st.trace_point = k;
     if (st.trace_point < 0) st.trace_point = 0;
   }
   return st;

@@ -18,9 +18,9 @@
 #include "core/error.h"
 #include "core/timestep.h"
 #include "io/checkpoint.h"
+#include "io/input_file.h"
 #include "io/scene_io.h"
 #include "sim/runner.h"
-#include "io/input_file.h"
 
 namespace drumsim {
 namespace {
@@ -30,8 +30,6 @@ using Clock = std::chrono::steady_clock;
 
 // Thrown from the settling progress callback to abandon settling on an interrupt.
 struct SettleInterrupted {};
-
-std::uint64_t fingerprint(const Scene& scene) { return scene_identity(scene); }
 
 // What makes an earlier sweep's run directory this run's: the scene up to its name and
 // analysis.alpha_trace_ids (which tablets alpha_trace.csv follows changes no statistic; its
@@ -50,7 +48,7 @@ std::string packing_key(const Scene& scene) {
   still.drum.rpm = 0;
   char v[40];
   std::snprintf(v, sizeof v, "%.17g", reference_impact_speed(scene, 0.0));
-  return std::to_string(fingerprint(still)) + "/" + v;
+  return std::to_string(scene_identity(still)) + "/" + v;
 }
 
 double seconds_since(Clock::time_point t0) {
@@ -67,6 +65,16 @@ struct Found {
   std::string note;  // why a checkpoint was not used
 };
 
+// A finished run's summary.json; InputError naming it when it cannot be read.
+nlohmann::json read_run_summary(const std::string& dir) {
+  std::ifstream in = open_input(dir + "/summary.json", "run's summary.json");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(dir + "/summary.json: unreadable (" + e.what() + "); delete the directory");
+  }
+}
+
 // Whether a finished run's directory (its summary read) holds `run`: same scene, same backend.
 bool same_run(const StudyRun& run, const std::string& dir, const nlohmann::json& summary) {
   const Scene done = load_scene(dir + "/scene.resolved.toml");
@@ -77,12 +85,7 @@ bool same_run(const StudyRun& run, const std::string& dir, const nlohmann::json&
 Found inspect(const StudyRun& run, const std::string& dir) {
   Found f;
   if (fs::exists(dir + "/summary.json")) {
-    std::ifstream in = open_input(dir + "/summary.json", "run's summary.json");
-    try {
-      f.summary = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError(dir + "/summary.json: unreadable (" + e.what() + "); delete the directory");
-    }
+    f.summary = read_run_summary(dir);
     if (!same_run(run, dir, f.summary))
       throw InputError(dir + ": was run with another scene or backend than the study now asks for "
                        "(the study or --set changed); use a new --out directory or delete this one");
@@ -408,8 +411,7 @@ class Sweep {
 const char* run_dir_state(const StudyRun& run, const std::string& dir) {
   if (fs::exists(dir + "/summary.json")) {
     try {
-      std::ifstream in = open_input(dir + "/summary.json", "run's summary.json");
-      return same_run(run, dir, nlohmann::json::parse(in)) ? "done" : "done, but not this run";
+      return same_run(run, dir, read_run_summary(dir)) ? "done" : "done, but not this run";
     } catch (const std::exception&) {
       return "unreadable";
     }
