@@ -665,8 +665,10 @@ std::string format_toml_double(double v) {
   return s;
 }
 
-Scene parse_scene(std::string_view text, const std::string& origin,
-                  const std::vector<std::string>& overrides) {
+namespace {
+// parse_scene, and for a scene file (require_keys) also refusing one with no keys at all.
+Scene parse_scene_text(std::string_view text, const std::string& origin,
+                       const std::vector<std::string>& overrides, bool require_keys) {
   toml::table root;
   try {
     root = toml::parse(text, origin);
@@ -675,12 +677,23 @@ Scene parse_scene(std::string_view text, const std::string& origin,
                      std::to_string(e.source().begin.column) + ": TOML syntax error: " +
                      std::string(e.description()));
   }
+  // A file with no keys at all (empty, blanks or comments: a failed copy, a truncated file) ran
+  // the default scene silently. Every key has a default, but not the whole file.
+  if (require_keys && root.empty())
+    throw InputError(origin + ": the scene file has no keys (empty, or only comments); give "
+                     "at least the tables you mean, e.g. a copy of scenes/yamane1995.toml");
   Scene scene = parse_tree(root, origin, overrides);
   // The name is a directory name (runs/<name>): a file "...toml" gave "..", the working
   // directory's parent.
   scene.name = std::filesystem::path(origin).stem().string();
   if (scene.name.empty() || scene.name == "." || scene.name == "..") scene.name = "scene";
   return scene;
+}
+}  // namespace
+
+Scene parse_scene(std::string_view text, const std::string& origin,
+                  const std::vector<std::string>& overrides) {
+  return parse_scene_text(text, origin, overrides, false);
 }
 
 std::string resolved_scene_name(const std::string& path) {
@@ -714,16 +727,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     if (text.size() > kMaxSceneBytes)
       throw InputError(path + ": larger than 16 MiB; not a scene file");
   }
-  // A file with no keys at all (empty, blanks or comments: a failed copy, a truncated file) ran
-  // the default scene silently. Every key has a default, but not the whole file.
-  try {
-    if (toml::parse(text, path).empty())
-      throw InputError(path + ": the scene file has no keys (empty, or only comments); give "
-                       "at least the tables you mean, e.g. a copy of scenes/yamane1995.toml");
-  } catch (const toml::parse_error&) {
-    // parse_scene reports it, with line and column
-  }
-  Scene scene = parse_scene(text, path, overrides);
+  Scene scene = parse_scene_text(text, path, overrides, true);
   scene.source_path = path;
   // A relative CSV path is relative to the scene file, or given with --set, to the working
   // directory; made absolute, so that scene.resolved.toml (read from the run directory by
