@@ -12,7 +12,17 @@
 // machine gives N threads that never wait for each other, the ceiling for an N-thread run (on a
 // VM whose vCPUs run at different speeds it is below N times the 1-thread figure).
 // With more than one thread it also prints the cross-core round trip of a cache line before and
-// after the runs (see cross_core_round_trip_ns).
+// after the runs (see cross_core_round_trip_ns), and how much time the host takes from one and
+// from two busy vCPUs (host_pauses).
+//
+// Host pauses. On some VMs the host takes a vCPU away for ~100 ms at a time when both vCPUs are
+// busy (seen on this project's Firecracker VMs, 2026-12-17: two spinning threads each lose 5-10 %
+// of their time that way, one spinning thread ~0). A run of N threads that wait for each other
+// every step stops whenever any one is paused, so it loses the union of its threads' pauses,
+// which N independent runs do not. To tell this from the kernel's own scaling, each run is made
+// of --chunks calls of equal length, each timed; a chunk that took more than 3x the median
+// chunk held a pause, and the line also gives the rate over the other chunks.
+#include <pthread.h>
 #include <sched.h>
 
 #include <algorithm>
@@ -23,6 +33,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "backends/backend.h"
@@ -63,12 +74,76 @@ double cross_core_round_trip_ns() {
   return rounds[rounds.size() / 2];
 }
 
+// Time the host takes from `threads` threads spinning at once (each pinned to CPU t when the
+// process may use that many): per thread, the sum of the gaps >= 5 ms between two reads of the
+// clock over `seconds`. A gap that long in a loop of clock reads is time the thread did not run.
+std::vector<double> host_pauses(int threads, double seconds) {
+  std::vector<double> lost(threads, 0.0);
+  cpu_set_t allowed;
+  const bool pin =
+      sched_getaffinity(0, sizeof allowed, &allowed) == 0 && CPU_COUNT(&allowed) >= threads;
+  auto spin = [&](int t) {
+    if (pin) {
+      int cpu = -1;
+      for (int c = 0, seen = 0; c < CPU_SETSIZE; ++c)
+        if (CPU_ISSET(c, &allowed) && seen++ == t) cpu = c;
+      cpu_set_t one;
+      CPU_ZERO(&one);
+      CPU_SET(cpu, &one);
+      pthread_setaffinity_np(pthread_self(), sizeof one, &one);
+    }
+    using Clock = std::chrono::steady_clock;
+    const auto t0 = Clock::now();
+    auto last = t0;
+    while (last - t0 < std::chrono::duration<double>(seconds)) {
+      const auto now = Clock::now();
+      const double gap = std::chrono::duration<double>(now - last).count();
+      if (gap >= 5e-3) lost[t] += gap;
+      last = now;
+    }
+  };
+  std::vector<std::thread> team;
+  for (int t = 1; t < threads; ++t) team.emplace_back(spin, t);
+  spin(0);
+  for (std::thread& t : team) t.join();
+  return lost;
+}
+
+// A run's chunk wall times: the total, and the rate over the chunks without a host pause (wall
+// <= 3x the median chunk).
+struct Chunks {
+  std::vector<double> wall;
+  std::vector<int> steps;
+  double total() const {
+    double w = 0;
+    for (double x : wall) w += x;
+    return w;
+  }
+  // (particle-steps/s over the unpaused chunks, chunks paused, seconds in paused chunks)
+  std::tuple<double, int, double> unpaused(int n) const {
+    std::vector<double> sorted = wall;
+    std::sort(sorted.begin(), sorted.end());
+    const double limit = 3 * sorted[sorted.size() / 2];
+    double kept_wall = 0, kept_steps = 0, paused_wall = 0;
+    int paused = 0;
+    for (std::size_t c = 0; c < wall.size(); ++c) {
+      if (wall[c] > limit) {
+        ++paused, paused_wall += wall[c];
+      } else {
+        kept_wall += wall[c], kept_steps += steps[c];
+      }
+    }
+    return {n * kept_steps / kept_wall, paused, paused_wall};
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace drumsim;
   std::string scene_path = std::string(DRUMSIM_SOURCE_DIR) + "/scenes/yamane1995.toml";
   double seconds = 0.5;
+  int chunks = 100;  // timed calls per run (host pauses)
   struct Run {
     int threads = 1;
     bool independent = false;  // "iN": N independent 1-thread runs at once
@@ -96,6 +171,8 @@ int main(int argc, char** argv) {
         }
         runs.push_back(r);
       }
+    } else if (a == "--chunks" && k + 1 < argc) {
+      chunks = std::max(1, std::atoi(argv[++k]));
     } else if (a == "--set" && k + 1 < argc) {
       sets.push_back(argv[++k]);
     } else if (a[0] != '-') {
@@ -103,7 +180,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: drumsim_bench [SCENE] [--seconds S] [--threads 1,2,i2,1@0]"
-                   " [--set k=v]\n");
+                   " [--chunks C] [--set k=v]\n");
       return 2;
     }
   }
@@ -111,6 +188,8 @@ int main(int argc, char** argv) {
     const Scene scene = load_scene(scene_path, sets);
     const Prepared p = prepare(scene);
     const int steps = static_cast<int>(seconds / p.model.dt);
+    if (steps < 1)
+      throw InputError("--seconds " + std::to_string(seconds) + " is less than one step");
     std::printf("scene %s: %d tablets, dt = %.3g s, %d steps (%.2f s simulated) per run\n",
                 scene.name.c_str(), p.model.n, p.model.dt, steps, steps * p.model.dt);
     const bool threaded = std::any_of(runs.begin(), runs.end(),
@@ -129,8 +208,9 @@ int main(int argc, char** argv) {
                        ",\"dt\":" + std::to_string(p.model.dt) + ",\"runs\":[";
     // Runs `copies` simulations at once, each on its own backend with `threads` threads; returns
     // the summed rate (particle-steps/s) and each copy's wall time.
+    // Each copy's steps are taken in `chunks` timed calls.
     auto timed_runs = [&](int threads, int copies) {
-      std::vector<double> wall(copies);
+      std::vector<Chunks> timed(copies);
       auto run = [&](int c) {
         BackendOptions o;
         o.threads = threads;
@@ -138,19 +218,25 @@ int main(int argc, char** argv) {
         State s = p.state;
         dem->init(p.model, s);
         dem->set_contact_history(p.contacts);
-        const auto t0 = std::chrono::steady_clock::now();
-        dem->step(p.model, s, steps);
-        wall[c] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const int calls = std::min(chunks, std::max(1, steps));
+        for (int k = 0; k < calls; ++k) {
+          const int n = steps / calls + (k < steps % calls ? 1 : 0);
+          const auto t0 = std::chrono::steady_clock::now();
+          dem->step(p.model, s, n);
+          timed[c].wall.push_back(
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+          timed[c].steps.push_back(n);
+        }
       };
       std::vector<std::thread> team;
       for (int c = 1; c < copies; ++c) team.emplace_back(run, c);
       run(0);
       for (std::thread& t : team) t.join();
-      double rate = 0;
-      for (double w : wall) rate += p.model.n * static_cast<double>(steps) / w;
-      return std::make_pair(rate, wall);
+      return timed;
     };
     double pinned_best[CPU_SETSIZE] = {}, best_two = 0;  // fastest per CPU; fastest 2-thread
+    double pinned_unpaused[CPU_SETSIZE] = {}, best_two_unpaused = 0;  // the same without pauses
+    bool any_paused = false;
     for (std::size_t k = 0; k < runs.size(); ++k) {
       const bool independent = runs[k].independent;
       const int count = runs[k].threads, cpu = runs[k].cpu;
@@ -164,10 +250,25 @@ int main(int argc, char** argv) {
         if (sched_setaffinity(0, sizeof one, &one) != 0)
           throw InputError("cannot run on CPU " + std::to_string(cpu));
       }
-      const auto [rate, walls] = independent ? timed_runs(1, count) : timed_runs(count, 1);
+      const std::vector<Chunks> timed = independent ? timed_runs(1, count) : timed_runs(count, 1);
       if (pin) sched_setaffinity(0, sizeof before, &before);
-      if (pin) pinned_best[cpu] = std::max(pinned_best[cpu], rate);
-      if (!independent && count == 2) best_two = std::max(best_two, rate);
+      std::vector<double> walls;
+      double rate = 0, rate_unpaused = 0, paused_s = 0;
+      int paused = 0;
+      for (const Chunks& c : timed) {
+        walls.push_back(c.total());
+        rate += p.model.n * static_cast<double>(steps) / c.total();
+        const auto [r, np, ps] = c.unpaused(p.model.n);
+        rate_unpaused += r, paused += np, paused_s += ps;
+      }
+      if (pin) {
+        pinned_best[cpu] = std::max(pinned_best[cpu], rate);
+        pinned_unpaused[cpu] = std::max(pinned_unpaused[cpu], rate_unpaused);
+      }
+      if (!independent && count == 2) {
+        best_two = std::max(best_two, rate);
+        best_two_unpaused = std::max(best_two_unpaused, rate_unpaused);
+      }
       const double wall = *std::max_element(walls.begin(), walls.end());
       if (k == 0) base = rate;
       std::string each;  // independent runs: each copy's own rate
@@ -182,30 +283,47 @@ int main(int argc, char** argv) {
       std::printf("dem %s=%d%s  wall %.3f s  %.3f M particle-steps/s  speed-up x%.2f%s\n",
                   independent ? "independent" : "threads", count, where.c_str(), wall,
                   rate * 1e-6, rate / base, each.c_str());
+      if (paused > 0)
+        std::printf("    host paused it: %d of %zu chunks took > 3x the median, %.3f s in all;"
+                    " without them %.3f M particle-steps/s\n",
+                    paused, timed.size() * timed[0].wall.size(), paused_s, rate_unpaused * 1e-6);
+      any_paused = any_paused || paused > 0;
       json += std::string(k ? "," : "") + "{\"" + (independent ? "independent" : "threads") +
               "\":" + std::to_string(count) + (pin ? ",\"cpu\":" + std::to_string(cpu) : "") +
               ",\"wall_s\":" + std::to_string(wall) +
-              ",\"particle_steps_per_s\":" + std::to_string(rate) + "}";
+              ",\"particle_steps_per_s\":" + std::to_string(rate) +
+              ",\"paused_chunks\":" + std::to_string(paused) +
+              ",\"paused_s\":" + std::to_string(paused_s) +
+              ",\"unpaused_particle_steps_per_s\":" + std::to_string(rate_unpaused) + "}";
     }
     // The fastest 2-thread run against the 1-thread speed of the CPUs it runs on: the mean of
     // each CPU's fastest pinned run.
-    double mean = 0;
-    int cpus = 0;
-    std::string per_cpu;
-    for (int c = 0; c < CPU_SETSIZE; ++c) {
-      if (pinned_best[c] <= 0) continue;
-      char buf[48];
-      std::snprintf(buf, sizeof buf, " cpu%d %.3f M,", c, pinned_best[c] * 1e-6);
-      per_cpu += buf;
-      mean += pinned_best[c], ++cpus;
-    }
-    if (cpus >= 2 && best_two > 0) {
+    auto against_pinned = [&](const double* per_cpu_best, double two, const char* what) {
+      double mean = 0;
+      int cpus = 0;
+      std::string per_cpu;
+      for (int c = 0; c < CPU_SETSIZE; ++c) {
+        if (per_cpu_best[c] <= 0) continue;
+        char buf[48];
+        std::snprintf(buf, sizeof buf, " cpu%d %.3f M,", c, per_cpu_best[c] * 1e-6);
+        per_cpu += buf;
+        mean += per_cpu_best[c], ++cpus;
+      }
+      if (cpus < 2 || two <= 0) return;
       mean /= cpus;
-      std::printf("fastest pinned 1-thread run per CPU:%s mean %.3f M; fastest 2-thread run"
+      std::printf("%sfastest pinned 1-thread run per CPU:%s mean %.3f M; fastest 2-thread run"
                   " %.3f M = x%.2f that mean\n",
-                  per_cpu.c_str(), mean * 1e-6, best_two * 1e-6, best_two / mean);
+                  what, per_cpu.c_str(), mean * 1e-6, two * 1e-6, two / mean);
+    };
+    against_pinned(pinned_best, best_two, "");
+    if (any_paused) against_pinned(pinned_unpaused, best_two_unpaused, "without host pauses: ");
+    if (threaded) {
+      print_round_trip("after");
+      const std::vector<double> one = host_pauses(1, 2.0), two = host_pauses(2, 2.0);
+      std::printf("host pauses (>= 5 ms) in 2 s of spinning: one thread %.0f ms; two threads %.0f"
+                  " and %.0f ms\n",
+                  one[0] * 1e3, two[0] * 1e3, two[1] * 1e3);
     }
-    if (threaded) print_round_trip("after");
     std::printf("%s]}\n", json.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "drumsim_bench: %s\n", e.what());
