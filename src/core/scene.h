@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <initializer_list>
+#include <map>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -128,6 +129,7 @@ struct Scene {
   std::string name;         // file stem, e.g. "yamane1995"
   std::string source_path;  // where it was read from ("" when built in code)
   std::vector<std::string> set_keys;  // keys given by --set (errors blame the command line)
+  std::map<std::string, int, std::less<>> key_lines;  // line of each key read from the file
   SimulationDef simulation;
   WorldDef world;
   DrumDef drum;
@@ -151,12 +153,17 @@ inline std::array<std::pair<const char*, std::string*>, 2> initial_files(Scene& 
 }
 
 // The prefix of an error about `keys`: "command line (--set KEY): " for the first of them given
-// by --set, else "FILE: " for a scene read from a file, else "" (a scene built in code).
+// by --set, else "FILE:LINE: " with the line of the first of them written in the file, else
+// "FILE: " (all at their defaults), else "" (a scene built in code).
 inline std::string where_given(const Scene& scene, std::initializer_list<std::string_view> keys) {
   for (std::string_view k : keys)
     if (std::find(scene.set_keys.begin(), scene.set_keys.end(), k) != scene.set_keys.end())
       return "command line (--set " + std::string(k) + "): ";
-  return scene.source_path.empty() ? std::string() : scene.source_path + ": ";
+  if (scene.source_path.empty()) return std::string();
+  for (std::string_view k : keys)
+    if (const auto at = scene.key_lines.find(k); at != scene.key_lines.end())
+      return scene.source_path + ":" + std::to_string(at->second) + ": ";
+  return scene.source_path + ": ";
 }
 
 }  // namespace drumsim

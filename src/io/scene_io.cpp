@@ -217,6 +217,8 @@ class TomlReader final : public SchemaVisitor {
   }
 
   bool present(const std::string& full) const { return used_.count(full) > 0; }
+  // The line of each key taken from the file (not from --set).
+  const std::map<std::string, int, std::less<>>& key_lines() const { return lines_; }
   bool overridden(const std::string& full) const { return overridden_.count(full) > 0; }
   // The node of dotted key `full` ("spray.center", "planes[0].normal"), for its line; or null.
   const toml::node* node_at(const std::string& full) const {
@@ -229,7 +231,12 @@ class TomlReader final : public SchemaVisitor {
     const toml::table* t = stack_.back();
     if (!t) return nullptr;
     const toml::node* n = t->get(key);
-    if (n) used_.insert(join(path_, key));
+    if (n) {
+      const std::string full = join(path_, key);
+      used_.insert(full);
+      if (n->source().begin.line > 0 && !overridden_.count(full))
+        lines_[full] = static_cast<int>(n->source().begin.line);
+    }
     return n;
   }
   [[noreturn]] void fail(const toml::node* n, const char* key, const std::string& msg) const {
@@ -297,6 +304,7 @@ class TomlReader final : public SchemaVisitor {
   std::vector<const toml::table*> stack_;
   std::vector<std::string> path_;
   std::set<std::string> used_;
+  std::map<std::string, int, std::less<>> lines_;
   std::map<std::string, std::set<std::string>> known_;  // table prefix "a.b." -> keys
 };
 
@@ -614,6 +622,7 @@ Scene parse_tree(toml::table& root, const std::string& origin,
   reader.check_unknown(root, "");
   validate(scene, reader);
   scene.set_keys.assign(overridden.begin(), overridden.end());
+  scene.key_lines = reader.key_lines();
   return scene;
 }
 

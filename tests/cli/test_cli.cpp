@@ -253,7 +253,8 @@ TEST(Cli, RunsOfAbsurdlyManyStepsAreRefusedNamingTheKey) {
        "command line (--set simulation.duration): "},
       {"simulation.dt=1e-300", "simulation.duration = 10 s is 1e+301 steps of dt = 1e-300 s",
        "command line (--set simulation.dt): "},
-      {"material.tablet.youngs_modulus=1e300", "youngs_modulus", "yamane1995.toml: "},
+      // (the duration, on line 7 of the file, is the key the step count is about)
+      {"material.tablet.youngs_modulus=1e300", "youngs_modulus", "yamane1995.toml:7: "},
       // (now refused before the step count: under that weight a tablet sinks into the wall)
       {"world.gravity=[0.0,-1e300,0.0]", "too heavy for their stiffness",
        "command line (--set world.gravity): "},

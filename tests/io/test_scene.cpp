@@ -189,6 +189,30 @@ TEST(Scene, AFillWithoutADrumNamesItsLine) {
   EXPECT_EQ(error_of("[drum]\nenabled = false\n[tablets]\ncount = 10\n"), "(no error)");
 }
 
+// Errors found after parsing (the fill, the time step, the backends) name the file and the line
+// of the first of their keys written there; the command line when --set gave one of them; the
+// file alone when all are at their defaults.
+TEST(Scene, LaterErrorsNameTheLineOfTheirKey) {
+  const std::string text = "[drum]\nrpm = 30.0\nend_walls = \"none\"\n\n[tablets]\nfill = 0.2\n";
+  const Scene s = parse_scene(text, "cfg.toml");
+  EXPECT_EQ(s.key_lines.at("drum.rpm"), 2);
+  EXPECT_EQ(s.key_lines.at("drum.end_walls"), 3);
+  EXPECT_EQ(s.key_lines.at("tablets.fill"), 6);
+  EXPECT_EQ(s.key_lines.count("drum.diameter"), 0u);  // not written: its default
+  Scene from_file = s;
+  from_file.source_path = "cfg.toml";
+  EXPECT_EQ(where_given(from_file, {"drum.end_walls"}), "cfg.toml:3: ");
+  EXPECT_EQ(where_given(from_file, {"tablets.count", "tablets.fill"}), "cfg.toml:6: ");
+  EXPECT_EQ(where_given(from_file, {"drum.diameter", "drum.length"}), "cfg.toml: ");
+  // A key given by --set has no line in the file, and is blamed on the command line first.
+  Scene set = parse_scene(text, "cfg.toml", {"tablets.fill=0.25"});
+  set.source_path = "cfg.toml";
+  EXPECT_EQ(set.key_lines.count("tablets.fill"), 0u);
+  EXPECT_EQ(where_given(set, {"drum.end_walls", "tablets.fill"}),
+            "command line (--set tablets.fill): ");
+  EXPECT_EQ(where_given(Scene{}, {"drum.rpm"}), "");  // built in code
+}
+
 // A spray beam given as a point and a direction must come within its radius of the drum
 // (distance from the line x = (0.2, y, 0) to the drum of radius 0.03: 0.17 m); one through the
 // drum, or grazing it within its radius, is fine; a "surface-normal" direction is not checked.
