@@ -13,6 +13,7 @@
 #include "backends/backend.h"
 #include "core/error.h"
 #include "core/overlap_scan.h"
+#include "core/timestep.h"
 #include "io/tablet_csv.h"
 #include "sim/fill.h"
 
@@ -66,6 +67,36 @@ void check_initial_tablets(const std::string& file, const TabletSet& t, const Mo
                     t.radius[i], m.drum_radius);
       throw InputError(at(i) + buf);
     }
+  // The fastest tablet's head-on impact, Hertz (elastic: the most a dashpot allows), on a wall
+  // and on a tablet at rest like it (m* = m/2, R* = r/2): an overlap of a whole radius is no
+  // contact any law can hold, and its first impact would stop the run as "unstable" whatever
+  // the dt (1e6 m/s did at step 1, exit 1; 2026-12-17 audit). Below that the guard decides at
+  // run time (an oblique impact overlaps less than a head-on one).
+  int fastest = -1;
+  double v_max = 0;
+  for (int i = 0; i < t.size(); ++i) {
+    const double v = std::hypot(t.vel[3 * i], t.vel[3 * i + 1], t.vel[3 * i + 2]);
+    if (v > v_max) v_max = v, fastest = i;
+  }
+  if (fastest >= 0) {
+    const double r = t.radius[fastest], mass = m.mass[fastest];
+    const double peak =
+        std::max(m.drum_enabled || !m.planes.empty()
+                     ? hertz_peak_overlap(mass, r, m.tablet_wall.e_star, v_max)
+                     : 0.0,
+                 t.size() > 1 ? hertz_peak_overlap(0.5 * mass, 0.5 * r, m.tablet_tablet.e_star,
+                                                   v_max)
+                              : 0.0) /
+        r;
+    if (peak >= std::max(1.0, m.max_overlap)) {
+      std::snprintf(buf, sizeof buf,
+                    "moves at %.3g m/s: a head-on impact at that speed would overlap %.3g %% of "
+                    "its radius (contact.max_overlap allows %.0f %%), too fast for the tablets' "
+                    "stiffness (material.*.youngs_modulus); no time step changes that",
+                    v_max, 100 * peak, 100 * m.max_overlap);
+      throw InputError(at(fastest) + buf);
+    }
+  }
   const OverlapScan worst = OverlapScanner().scan(m, t.pos.data());
   if (worst.ratio <= m.max_overlap) return;
   const long pct = std::lround(100 * worst.ratio), limit = std::lround(100 * m.max_overlap);

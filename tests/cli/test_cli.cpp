@@ -188,8 +188,14 @@ TEST(Cli, BadInitialCsvExitsTwoAndWritesNothing) {
 TEST(Cli, InitialTabletsThatCannotStartAreRefusedNamingTheLine) {
   const fs::path d = scratch("csv_geometry");
   const std::string head = "id,x,y,z,vx,vy,vz,wx,wy,wz,r\n0,0,-0.02,0,0,0,0,0,0,0,0.002\n";
-  const std::array<std::array<const char*, 2>, 4> cases = {{
+  const std::array<std::array<const char*, 2>, 6> cases = {{
       {"1,0,-0.02,0.0001,0,0,0,0,0,0,0.002\n", "t.csv:2: tablet 0 and tablet 1 (line 3) overlap"},
+      // Too fast for the stiffness: a head-on Hertz impact on the wall (m* = m, R* = r, E* =
+      // E / (2 (1 - nu^2))) overlaps (15 m* v^2 / (16 sqrt(R*) E*))^(2/5) / r = 101 % at
+      // 2.3 m/s (E = 0.1 MPa, nu = 0.3, 4 mm, 2690 kg/m^3): refused from a whole radius on.
+      {"1,0.01,-0.02,0,1e6,0,0,0,0,0,0.002\n", "t.csv:3: tablet 1 moves at 1e+06 m/s: a head-on"},
+      {"1,0.01,-0.02,0,0,2.3,0,0,0,0,0.002\n",
+       "t.csv:3: tablet 1 moves at 2.3 m/s: a head-on impact at that speed would overlap 101 %"},
       {"1,0,-0.02,0.031,0,0,0,0,0,0,0.002\n",
        "t.csv:3: tablet 1 at (0, -0.02, 0.031) m reaches 0.003 m"},
       {"1,1.0,0,0,0,0,0,0,0,0,0.002\n", "t.csv:3: tablet 1 at (1, 0, 0) m reaches 0.972 m"},
