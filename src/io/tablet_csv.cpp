@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
 #include <set>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "core/error.h"
@@ -242,10 +244,12 @@ void read_trajectory_csv(std::istream& in, const std::string& path,
   p.check_header(line, line_no);
   Frame fr;
   bool open = false;
+  std::unordered_map<int, long> line_of;  // the frame's ids, with their lines
   auto flush = [&] {
     if (open) on_frame(fr);
     fr = Frame{};
     open = false;
+    line_of.clear();
   };
   while (std::getline(in, line)) {
     ++line_no;
@@ -260,6 +264,13 @@ void read_trajectory_csv(std::istream& in, const std::string& path,
       open = true;
     }
     fr.id.push_back(p.integer(1, line_no));
+    if (const auto [at, fresh] = line_of.emplace(fr.id.back(), line_no); !fresh) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    ":%ld: tablet id %d appears twice in the frame at t = %g s (first on line %ld)",
+                    line_no, fr.id.back(), fr.t, at->second);
+      throw InputError(path + buf);
+    }
     for (int d = 0; d < 3; ++d) {
       fr.pos.push_back(p[2 + d]);
       fr.vel.push_back(p[5 + d]);

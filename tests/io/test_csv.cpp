@@ -129,6 +129,27 @@ TEST(Trajectory, WriteThenReadGivesTheSameFrames) {
   EXPECT_EQ(frames, 2);
 }
 
+// An id twice in one frame is named by its lines; the same id in the next frame is fine.
+TEST(Trajectory, AnIdTwiceInAFrameNamesBothLines) {
+  const std::string head = "t,id,x,y,z,vx,vy,vz,wx,wy,wz,r\n";
+  const std::string row0 = ",0,0,0,0,0,0,0,0,0,0,0.002\n", row1 = ",1,0,0,0,0,0,0,0,0,0,0.002\n";
+  const std::string path =
+      temp_file("dup_traj.csv", head + "0" + row0 + "0" + row1 + "0.05" + row0 + "0.05" + row1 +
+                                    "0.05" + row0);
+  int frames = 0;
+  std::string error = "(no error)";
+  try {
+    read_trajectory_csv(path, [&](const Frame&) { ++frames; });
+  } catch (const InputError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(frames, 1);  // the first frame was whole
+  EXPECT_NE(error.find("dup_traj.csv:6: tablet id 0 appears twice in the frame at t = 0.05 s "
+                       "(first on line 4)"),
+            std::string::npos)
+      << error;
+}
+
 // Disk full: a 64 kB tmpfs (needs root; skipped otherwise). The write fails with ENOSPC, the
 // error names the file, and neither the file nor its temporary is left behind.
 TEST(AtomicFile, DiskFullThrowsAndLeavesNothing) {
