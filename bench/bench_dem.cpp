@@ -1,7 +1,7 @@
 // DEM kernel throughput: particle-steps per second of the rotation phase of a scene, at several
 // thread counts measured side by side in one process, from one shared settled packing.
 //
-//   drumsim_bench [SCENE] [--seconds S] [--threads 1,2,i2,1@0,1@1] [--set key=value]...
+//   drumsim_bench [SCENE] [--seconds S] [--threads 1,2,i2,1@0,1@1] [--chunks C] [--set key=value]...
 //
 // Prints one line per thread count and the speed-up against the first, plus a JSON line.
 // "1@C" runs one thread pinned to CPU C: on a VM whose vCPUs run at different speeds, the
@@ -16,12 +16,13 @@
 // from two busy vCPUs (host_pauses).
 //
 // Host pauses. On some VMs the host takes a vCPU away for ~100 ms at a time when both vCPUs are
-// busy (seen on this project's Firecracker VMs, 2026-12-17: two spinning threads each lose 5-10 %
-// of their time that way, one spinning thread ~0). A run of N threads that wait for each other
+// busy (seen on this project's Firecracker VMs, 2026-12-17: two spinning threads lost 0-10 % of
+// their time that way, one spinning thread ~0). A run of N threads that wait for each other
 // every step stops whenever any one is paused, so it loses the union of its threads' pauses,
 // which N independent runs do not. To tell this from the kernel's own scaling, each run is made
-// of --chunks calls of equal length, each timed; a chunk that took more than 3x the median
-// chunk held a pause, and the line also gives the rate over the other chunks.
+// of --chunks calls of equal length (default 100), each timed; a chunk that took more than the
+// median chunk plus max(20 ms, half the median) held a pause (its excess over the median is the
+// pause), and the line also gives the rate over the other chunks.
 #include <pthread.h>
 #include <sched.h>
 
@@ -74,24 +75,24 @@ double cross_core_round_trip_ns() {
   return rounds[rounds.size() / 2];
 }
 
-// Time the host takes from `threads` threads spinning at once (each pinned to CPU t when the
-// process may use that many): per thread, the sum of the gaps >= 5 ms between two reads of the
-// clock over `seconds`. A gap that long in a loop of clock reads is time the thread did not run.
+// Time the host takes from `threads` threads spinning at once, thread t pinned to the t-th CPU
+// the process may use: per thread, the sum of the gaps >= 5 ms between two reads of the clock
+// over `seconds`. A gap that long in a loop of clock reads is time the thread did not run.
+// Empty (not measured) when the process may use fewer CPUs: threads sharing one would only
+// progress by time slices, which are not the host's doing.
 std::vector<double> host_pauses(int threads, double seconds) {
-  std::vector<double> lost(threads, 0.0);
   cpu_set_t allowed;
-  const bool pin =
-      sched_getaffinity(0, sizeof allowed, &allowed) == 0 && CPU_COUNT(&allowed) >= threads;
-  auto spin = [&](int t) {
-    if (pin) {
-      int cpu = -1;
-      for (int c = 0, seen = 0; c < CPU_SETSIZE; ++c)
-        if (CPU_ISSET(c, &allowed) && seen++ == t) cpu = c;
-      cpu_set_t one;
-      CPU_ZERO(&one);
-      CPU_SET(cpu, &one);
-      pthread_setaffinity_np(pthread_self(), sizeof one, &one);
-    }
+  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0 || CPU_COUNT(&allowed) < threads)
+    return {};
+  std::vector<double> lost(threads, 0.0);
+  auto spin = [&](int t) {  // on a std::thread of its own: the caller's affinity stays as it is
+    int cpu = -1;
+    for (int c = 0, seen = 0; c < CPU_SETSIZE && cpu < 0; ++c)
+      if (CPU_ISSET(c, &allowed) && seen++ == t) cpu = c;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    pthread_setaffinity_np(pthread_self(), sizeof one, &one);
     using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
     auto last = t0;
@@ -103,14 +104,12 @@ std::vector<double> host_pauses(int threads, double seconds) {
     }
   };
   std::vector<std::thread> team;
-  for (int t = 1; t < threads; ++t) team.emplace_back(spin, t);
-  spin(0);
+  for (int t = 0; t < threads; ++t) team.emplace_back(spin, t);
   for (std::thread& t : team) t.join();
   return lost;
 }
 
-// A run's chunk wall times: the total, and the rate over the chunks without a host pause (wall
-// <= 3x the median chunk).
+// A run's chunk wall times: the total, and the rate over the chunks without a host pause.
 struct Chunks {
   std::vector<double> wall;
   std::vector<int> steps;
@@ -119,21 +118,24 @@ struct Chunks {
     for (double x : wall) w += x;
     return w;
   }
-  // (particle-steps/s over the unpaused chunks, chunks paused, seconds in paused chunks)
+  // (particle-steps/s over the chunks without a pause, chunks with one, the pauses' seconds:
+  // those chunks' excess over the median). A pause: a chunk longer than the median by more than
+  // max(20 ms, half the median), so a ~100 ms pause shows in chunks of any length up to ~200 ms
+  // while a chunk's ordinary spread does not.
   std::tuple<double, int, double> unpaused(int n) const {
     std::vector<double> sorted = wall;
     std::sort(sorted.begin(), sorted.end());
-    const double limit = 3 * sorted[sorted.size() / 2];
-    double kept_wall = 0, kept_steps = 0, paused_wall = 0;
+    const double median = sorted[sorted.size() / 2];
+    double kept_wall = 0, kept_steps = 0, pause_s = 0;
     int paused = 0;
     for (std::size_t c = 0; c < wall.size(); ++c) {
-      if (wall[c] > limit) {
-        ++paused, paused_wall += wall[c];
+      if (wall[c] - median > std::max(0.02, 0.5 * median)) {
+        ++paused, pause_s += wall[c] - median;
       } else {
         kept_wall += wall[c], kept_steps += steps[c];
       }
     }
-    return {n * kept_steps / kept_wall, paused, paused_wall};
+    return {n * kept_steps / kept_wall, paused, pause_s};
   }
 };
 
@@ -154,7 +156,13 @@ int main(int argc, char** argv) {
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--seconds" && k + 1 < argc) {
-      seconds = std::atof(argv[++k]);
+      char* end = nullptr;
+      seconds = std::strtod(argv[++k], &end);
+      if (end == argv[k] || *end != '\0' || !(seconds > 0 && seconds < 1e6)) {
+        std::fprintf(stderr, "drumsim_bench: --seconds: '%s' is not a time in (0, 1e6) s\n",
+                     argv[k]);
+        return 2;
+      }
     } else if (a == "--threads" && k + 1 < argc) {
       runs.clear();
       std::stringstream ss(argv[++k]);
@@ -172,7 +180,14 @@ int main(int argc, char** argv) {
         runs.push_back(r);
       }
     } else if (a == "--chunks" && k + 1 < argc) {
-      chunks = std::max(1, std::atoi(argv[++k]));
+      char* end = nullptr;
+      const long c = std::strtol(argv[++k], &end, 10);
+      if (end == argv[k] || *end != '\0' || c < 1 || c > 1000000) {
+        std::fprintf(stderr, "drumsim_bench: --chunks: '%s' is not a count from 1 to 1e6\n",
+                     argv[k]);
+        return 2;
+      }
+      chunks = static_cast<int>(c);
     } else if (a == "--set" && k + 1 < argc) {
       sets.push_back(argv[++k]);
     } else if (a[0] != '-') {
@@ -187,9 +202,13 @@ int main(int argc, char** argv) {
   try {
     const Scene scene = load_scene(scene_path, sets);
     const Prepared p = prepare(scene);
-    const int steps = static_cast<int>(seconds / p.model.dt);
-    if (steps < 1)
-      throw InputError("--seconds " + std::to_string(seconds) + " is less than one step");
+    const double step_count = seconds / p.model.dt;
+    if (!(step_count >= 1 && step_count <= 1e9)) {
+      std::fprintf(stderr, "drumsim_bench: --seconds %g is %.3g steps of dt = %.3g s (1 to 1e9)\n",
+                   seconds, step_count, p.model.dt);
+      return 2;
+    }
+    const int steps = static_cast<int>(step_count);
     std::printf("scene %s: %d tablets, dt = %.3g s, %d steps (%.2f s simulated) per run\n",
                 scene.name.c_str(), p.model.n, p.model.dt, steps, steps * p.model.dt);
     const bool threaded = std::any_of(runs.begin(), runs.end(),
@@ -284,8 +303,8 @@ int main(int argc, char** argv) {
                   independent ? "independent" : "threads", count, where.c_str(), wall,
                   rate * 1e-6, rate / base, each.c_str());
       if (paused > 0)
-        std::printf("    host paused it: %d of %zu chunks took > 3x the median, %.3f s in all;"
-                    " without them %.3f M particle-steps/s\n",
+        std::printf("    host paused it: %d of %zu chunks held a pause, %.3f s in all; without"
+                    " those chunks %.3f M particle-steps/s\n",
                     paused, timed.size() * timed[0].wall.size(), paused_s, rate_unpaused * 1e-6);
       any_paused = any_paused || paused > 0;
       json += std::string(k ? "," : "") + "{\"" + (independent ? "independent" : "threads") +
@@ -293,7 +312,7 @@ int main(int argc, char** argv) {
               ",\"wall_s\":" + std::to_string(wall) +
               ",\"particle_steps_per_s\":" + std::to_string(rate) +
               ",\"paused_chunks\":" + std::to_string(paused) +
-              ",\"paused_s\":" + std::to_string(paused_s) +
+              ",\"pause_s\":" + std::to_string(paused_s) +
               ",\"unpaused_particle_steps_per_s\":" + std::to_string(rate_unpaused) + "}";
     }
     // The fastest 2-thread run against the 1-thread speed of the CPUs it runs on: the mean of
@@ -320,9 +339,13 @@ int main(int argc, char** argv) {
     if (threaded) {
       print_round_trip("after");
       const std::vector<double> one = host_pauses(1, 2.0), two = host_pauses(2, 2.0);
-      std::printf("host pauses (>= 5 ms) in 2 s of spinning: one thread %.0f ms; two threads %.0f"
-                  " and %.0f ms\n",
-                  one[0] * 1e3, two[0] * 1e3, two[1] * 1e3);
+      if (two.empty()) {
+        std::printf("host pauses: not measured (fewer than two CPUs allowed)\n");
+      } else {
+        std::printf("host pauses (>= 5 ms) in 2 s of spinning: one thread %.0f ms; two threads"
+                    " %.0f and %.0f ms\n",
+                    one[0] * 1e3, two[0] * 1e3, two[1] * 1e3);
+      }
     }
     std::printf("%s]}\n", json.c_str());
   } catch (const std::exception& e) {

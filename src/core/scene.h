@@ -152,13 +152,24 @@ inline std::array<std::pair<const char*, std::string*>, 2> initial_files(Scene& 
            {"tablets.initial_contacts", &s.tablets.initial_contacts}}};
 }
 
+// Whether the --set key `given` gave `key`: the key itself, a table above it ("drum" gives
+// "drum.rpm", "planes" gives "planes[0].normal"), or a key below it (a rule about a table).
+inline bool set_gives(std::string_view given, std::string_view key) {
+  auto starts = [](std::string_view s, std::string_view head, char next) {
+    return s.size() > head.size() && s.substr(0, head.size()) == head && s[head.size()] == next;
+  };
+  return given == key || starts(key, given, '.') || starts(key, given, '[') ||
+         starts(given, key, '.');
+}
+
 // The prefix of an error about `keys`: "command line (--set KEY): " for the first of them given
-// by --set, else "FILE:LINE: " with the line of the first of them written in the file, else
-// "FILE: " (all at their defaults), else "" (a scene built in code).
+// by --set (set_gives), else "FILE:LINE: " with the line of the first of them, in the order
+// given, written in the file, else "FILE: " (all at their defaults), else "" (a scene built in
+// code).
 inline std::string where_given(const Scene& scene, std::initializer_list<std::string_view> keys) {
   for (std::string_view k : keys)
-    if (std::find(scene.set_keys.begin(), scene.set_keys.end(), k) != scene.set_keys.end())
-      return "command line (--set " + std::string(k) + "): ";
+    for (const std::string& given : scene.set_keys)
+      if (set_gives(given, k)) return "command line (--set " + given + "): ";
   if (scene.source_path.empty()) return std::string();
   for (std::string_view k : keys)
     if (const auto at = scene.key_lines.find(k); at != scene.key_lines.end())

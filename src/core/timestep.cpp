@@ -51,10 +51,14 @@ double reference_impact_speed(const Scene& scene, double max_initial_speed) {
   return std::max(v, 2.0 * max_initial_speed);
 }
 
-// Where `key` was given, or a given dt (a step count is as much the dt's as the duration's).
+// Where `key` was given, or a given dt (a step count is as much the dt's as the duration's), or
+// with dt "auto" what sets the contact time, when the command line changed one of those.
 static std::string where(const Scene& scene, std::string_view key) {
-  return scene.simulation.dt > 0 ? where_given(scene, {key, "simulation.dt"})
-                                 : where_given(scene, {key});
+  if (scene.simulation.dt > 0) return where_given(scene, {key, "simulation.dt"});
+  return where_given(scene, {key, "material.tablet.youngs_modulus", "material.wall.youngs_modulus",
+                             "material.tablet.density", "material.tablet.restitution",
+                             "material.wall.restitution", "tablets.diameter", "tablets.initial",
+                             "world.gravity", "drum.rpm", "drum.diameter"});
 }
 
 void check_step_count(const Scene& scene, const char* key, double value, double seconds,

@@ -206,9 +206,7 @@ class TomlReader final : public SchemaVisitor {
     // The key, a table above it or a key below it came from --set: blame the command line.
     std::string given;
     for (const std::string& o : overridden_)
-      if (o == full || o.rfind(full + ".", 0) == 0 || full.rfind(o + ".", 0) == 0 ||
-          full.rfind(o + "[", 0) == 0)
-        given = o;
+      if (set_gives(o, full)) given = o;
     if (!given.empty())
       where = "command line (--set " + given + ")";
     else if (n && n->source().begin.line > 0)
@@ -234,7 +232,9 @@ class TomlReader final : public SchemaVisitor {
     if (n) {
       const std::string full = join(path_, key);
       used_.insert(full);
-      if (n->source().begin.line > 0 && !overridden_.count(full))
+      const bool from_set = std::any_of(overridden_.begin(), overridden_.end(),
+                                        [&](const std::string& o) { return set_gives(o, full); });
+      if (n->source().begin.line > 0 && !from_set)
         lines_[full] = static_cast<int>(n->source().begin.line);
     }
     return n;

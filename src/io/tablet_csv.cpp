@@ -97,14 +97,15 @@ TabletSet read_initial_csv(std::istream& in, const std::string& path) {
   if (!std::getline(in, line)) throw InputError(path + ": empty file (expected a CSV header)");
   p.check_header(line, line_no);
   TabletSet t;
-  std::set<int> seen;
+  std::unordered_map<int, long> line_of;  // ids, with their lines
   while (std::getline(in, line)) {
     ++line_no;
     if (!p.parse(line, line_no)) continue;
     const int id = p.integer(0, line_no);
-    if (!seen.insert(id).second)
+    if (const auto [at, fresh] = line_of.emplace(id, line_no); !fresh)
       throw InputError(path + ":" + std::to_string(line_no) + ": duplicate id " +
-                       std::to_string(id));
+                       std::to_string(id) + " (first on line " + std::to_string(at->second) +
+                       ")");
     if (!(p[10] > 0))
       throw InputError(path + ":" + std::to_string(line_no) + ": column 'r': radius must be > 0");
     t.id.push_back(id);

@@ -49,17 +49,63 @@ double bed_fill_fraction(const Model& model, const State& s) {
 
 namespace {
 
+// The error prefix of tablet i of a tablets.initial file: "FILE:LINE: tablet ID ".
+std::string initial_row(const std::string& file, const TabletSet& t, int i) {
+  return file + (static_cast<std::size_t>(i) < t.source_line.size()
+                     ? ":" + std::to_string(t.source_line[i])
+                     : std::string()) +
+         ": tablet " + std::to_string(t.id[i]) + " ";
+}
+
+// The fastest tablet's speed, after refusing one too fast for the stiffness: its head-on Hertz
+// impact (elastic: the most a dashpot allows) on a wall, or on a tablet like it at rest (m* =
+// m/2, R* = r/2), would overlap more than a whole radius, which no contact law holds; its first
+// impact would stop the run as "unstable" whatever the dt (1e6 m/s did at step 1, exit 1;
+// 2026-12-17 audit). Below that the run-time guard decides (contact.max_overlap): an oblique
+// impact overlaps less than a head-on one. Checked before the time step, which such a speed
+// shortens past any step count.
+double check_initial_speeds(const Scene& scene, const std::string& file, const TabletSet& t) {
+  int fastest = -1;
+  double v_max = 0;
+  for (int i = 0; i < t.size(); ++i) {
+    const double v = std::hypot(t.vel[3 * i], t.vel[3 * i + 1], t.vel[3 * i + 2]);
+    if (v > v_max) v_max = v, fastest = i;
+  }
+  if (fastest < 0) return 0;
+  const double r = t.radius[fastest];
+  const double mass = scene.tablet_material.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double wall =
+      scene.drum.enabled || !scene.planes.empty()
+          ? hertz_peak_overlap(
+                mass, r, make_pair_law(scene.tablet_material, scene.wall_material, 1, 0).e_star,
+                v_max)
+          : 0.0;
+  const double pair =
+      t.size() > 1
+          ? hertz_peak_overlap(
+                0.5 * mass, 0.5 * r,
+                make_pair_law(scene.tablet_material, scene.tablet_material, 1, 0).e_star, v_max)
+          : 0.0;
+  const double peak = std::max(wall, pair) / r;
+  if (peak > 1.0) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "moves at %.3g m/s: a head-on impact at that speed would overlap %.3g %% of "
+                  "its radius, more than the whole radius, too fast for the tablets' stiffness "
+                  "(material.*.youngs_modulus; the run stops at contact.max_overlap = %.0f %%); "
+                  "no time step changes that",
+                  v_max, 100 * peak, 100 * scene.contact.max_overlap);
+    throw InputError(initial_row(file, t, fastest) + buf);
+  }
+  return v_max;
+}
+
 // A tablets.initial file the run cannot start from: a tablet that does not fit in the drum, or
 // one that reaches through a wall or plane, or into another, by more than the instability guard
 // allows (contact.max_overlap, measured as the guard does: the first step would fail as
 // "unstable"). Names the file's lines.
 void check_initial_tablets(const std::string& file, const TabletSet& t, const Model& m) {
-  auto at = [&](int i) {
-    return file + (static_cast<std::size_t>(i) < t.source_line.size()
-                       ? ":" + std::to_string(t.source_line[i])
-                       : std::string()) +
-           ": tablet " + std::to_string(t.id[i]) + " ";
-  };
+  auto at = [&](int i) { return initial_row(file, t, i); };
   char buf[320];
   for (int i = 0; i < t.size(); ++i)
     if (m.drum_enabled && t.radius[i] >= m.drum_radius) {
@@ -67,36 +113,6 @@ void check_initial_tablets(const std::string& file, const TabletSet& t, const Mo
                     t.radius[i], m.drum_radius);
       throw InputError(at(i) + buf);
     }
-  // The fastest tablet's head-on impact, Hertz (elastic: the most a dashpot allows), on a wall
-  // and on a tablet at rest like it (m* = m/2, R* = r/2): an overlap of a whole radius is no
-  // contact any law can hold, and its first impact would stop the run as "unstable" whatever
-  // the dt (1e6 m/s did at step 1, exit 1; 2026-12-17 audit). Below that the guard decides at
-  // run time (an oblique impact overlaps less than a head-on one).
-  int fastest = -1;
-  double v_max = 0;
-  for (int i = 0; i < t.size(); ++i) {
-    const double v = std::hypot(t.vel[3 * i], t.vel[3 * i + 1], t.vel[3 * i + 2]);
-    if (v > v_max) v_max = v, fastest = i;
-  }
-  if (fastest >= 0) {
-    const double r = t.radius[fastest], mass = m.mass[fastest];
-    const double peak =
-        std::max(m.drum_enabled || !m.planes.empty()
-                     ? hertz_peak_overlap(mass, r, m.tablet_wall.e_star, v_max)
-                     : 0.0,
-                 t.size() > 1 ? hertz_peak_overlap(0.5 * mass, 0.5 * r, m.tablet_tablet.e_star,
-                                                   v_max)
-                              : 0.0) /
-        r;
-    if (peak >= std::max(1.0, m.max_overlap)) {
-      std::snprintf(buf, sizeof buf,
-                    "moves at %.3g m/s: a head-on impact at that speed would overlap %.3g %% of "
-                    "its radius (contact.max_overlap allows %.0f %%), too fast for the tablets' "
-                    "stiffness (material.*.youngs_modulus); no time step changes that",
-                    v_max, 100 * peak, 100 * m.max_overlap);
-      throw InputError(at(fastest) + buf);
-    }
-  }
   const OverlapScan worst = OverlapScanner().scan(m, t.pos.data());
   if (worst.ratio <= m.max_overlap) return;
   const long pct = std::lround(100 * worst.ratio), limit = std::lround(100 * m.max_overlap);
@@ -168,10 +184,7 @@ Prepared prepare(const Scene& scene, const SettleProgress& progress,
                        " MiB); lower the count/fill");
     tablets = make_random_fill(scene, static_cast<int>(count), scene.simulation.seed);
   }
-  double v_max = 0;
-  for (int i = 0; i < tablets.size(); ++i)
-    v_max = std::max(v_max, std::hypot(tablets.vel[3 * i], tablets.vel[3 * i + 1],
-                                       tablets.vel[3 * i + 2]));
+  const double v_max = check_initial_speeds(scene, scene.tablets.initial, tablets);
 
   Prepared p;
   p.timestep = resolve_time_step(scene, tablets.radius, v_max);

@@ -164,21 +164,24 @@ void apply_study_override(toml::table& root, const std::string& key, const std::
 
 
 // A fill given as a fraction becomes its tablet count, so that "fill 0.30" and "911 tablets"
-// are the same scene. Errors name keys; the caller says where.
+// are the same scene. Errors name keys, and where they were given (where_given).
 void make_count_explicit(Scene& s) {
   // An initial CSV is read when the run starts: a missing one is a study error now, not a
   // failed run later.
   std::error_code ec;
   for (const auto& [key, file] : initial_files(s))
     if (!file->empty() && (!std::filesystem::is_regular_file(*file, ec) || !std::ifstream(*file)))
-      throw InputError(std::string(key) + " = \"" + *file +
+      throw InputError(where_given(s, {key}) + std::string(key) + " = \"" + *file +
                        "\": cannot open (missing, unreadable or not a file)");
   if (!s.tablets.initial.empty() || s.tablets.count > 0) return;
   const std::int64_t n = tablets_for_fill(s);
-  if (n < 1) throw InputError("the fill gives no tablets; raise tablets.fill");
+  if (n < 1)
+    throw InputError(where_given(s, {"tablets.fill"}) +
+                     "the fill gives no tablets; raise tablets.fill");
   if (n > kMaxTablets)
-    throw InputError("the fill gives " + std::to_string(n) + " tablets, more than " +
-                     std::to_string(kMaxTablets) + "; lower tablets.fill");
+    throw InputError(where_given(s, {"tablets.fill"}) + "the fill gives " + std::to_string(n) +
+                     " tablets, more than " + std::to_string(kMaxTablets) +
+                     "; lower tablets.fill");
   s.tablets.count = static_cast<int>(n);
   s.tablets.fill = TabletsDef{}.fill;
 }
@@ -585,7 +588,10 @@ Study load_study(const std::string& path, const std::vector<std::string>& sets,
     try {
       make_count_explicit(b);
     } catch (const InputError& e) {
-      throw InputError(st.base_scene + ": " + e.what());
+      // The study's settings reach the scene as --set: name the base scene, not the command
+      // line (the line of the key when the base scene writes it).
+      const std::string m = bare_message(e.what());
+      throw InputError(m.rfind(st.base_scene, 0) == 0 ? m : st.base_scene + ": " + m);
     }
     for (int k = 0; k < static_cast<int>(st.points.size()) && st.trace_point < 0; ++k)
       if (scene_identity(st.points[k].scene) == scene_identity(b)) st.trace_point = k;

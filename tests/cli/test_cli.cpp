@@ -195,7 +195,8 @@ TEST(Cli, InitialTabletsThatCannotStartAreRefusedNamingTheLine) {
       // 2.3 m/s (E = 0.1 MPa, nu = 0.3, 4 mm, 2690 kg/m^3): refused from a whole radius on.
       {"1,0.01,-0.02,0,1e6,0,0,0,0,0,0.002\n", "t.csv:3: tablet 1 moves at 1e+06 m/s: a head-on"},
       {"1,0.01,-0.02,0,0,2.3,0,0,0,0,0.002\n",
-       "t.csv:3: tablet 1 moves at 2.3 m/s: a head-on impact at that speed would overlap 101 %"},
+       "t.csv:3: tablet 1 moves at 2.3 m/s: a head-on impact at that speed would overlap 101 % of "
+       "its radius, more than the whole radius"},
       {"1,0,-0.02,0.031,0,0,0,0,0,0,0.002\n",
        "t.csv:3: tablet 1 at (0, -0.02, 0.031) m reaches 0.003 m"},
       {"1,1.0,0,0,0,0,0,0,0,0,0.002\n", "t.csv:3: tablet 1 at (1, 0, 0) m reaches 0.972 m"},
@@ -209,6 +210,13 @@ TEST(Cli, InitialTabletsThatCannotStartAreRefusedNamingTheLine) {
     EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(d / "out"));
   }
+  // Below a whole radius the speed is the run-time guard's to judge: 2 m/s would overlap 90 %
+  // head-on (past contact.max_overlap = 75 %), but is not refused (in 0.01 s, rising towards the
+  // axis, it meets nothing).
+  write(d / "t.csv", head + "1,0.01,-0.02,0,0,2.0,0,0,0,0,0.002\n");
+  write(d / "s.toml", "[tablets]\ninitial = \"t.csv\"\n[simulation]\nduration = 0.01\n");
+  const Result fast = drumsim("run " + (d / "s.toml").string() + " -q --out " + (d / "out").string());
+  EXPECT_EQ(fast.code, 0) << fast.output;
 }
 
 // The random fill keeps to the tablets' side of every plane (it used to fill the whole drum,
@@ -259,14 +267,16 @@ TEST(Cli, RunsOfAbsurdlyManyStepsAreRefusedNamingTheKey) {
        "command line (--set simulation.duration): "},
       {"simulation.dt=1e-300", "simulation.duration = 10 s is 1e+301 steps of dt = 1e-300 s",
        "command line (--set simulation.dt): "},
-      // (the duration, on line 7 of the file, is the key the step count is about)
-      {"material.tablet.youngs_modulus=1e300", "youngs_modulus", "yamane1995.toml:7: "},
+      // (the cause, not the duration the step count is about: the dt is "auto")
+      {"material.tablet.youngs_modulus=1e300", "youngs_modulus",
+       "command line (--set material.tablet.youngs_modulus): "},
       // (now refused before the step count: under that weight a tablet sinks into the wall)
       {"world.gravity=[0.0,-1e300,0.0]", "too heavy for their stiffness",
        "command line (--set world.gravity): "},
       {"simulation.settle=1e300", "simulation.settle = 1e+300 s (up to 1e+301 s)",
        "command line (--set simulation.settle): "},
-      {"backend.bullet.dt=1e-12", "backend.bullet.dt = 1e-12 s is too short", ""},
+      {"backend.bullet.dt=1e-12", "backend.bullet.dt = 1e-12 s is too short",
+       "command line (--set backend.bullet.dt): "},
   }};
   for (const auto& [set, expected, blamed] : cases) {
     const Result r = drumsim("run " + scene + " --set " + set + " --set tablets.fill=0.05" +

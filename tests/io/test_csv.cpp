@@ -48,7 +48,7 @@ TEST(InitialCsv, BadInputNamesLineAndColumn) {
   EXPECT_NE(error_of(h + "0,0,0,0,0,0,0,0,0,0,-0.002\n").find("radius must be > 0"),
             std::string::npos);
   EXPECT_NE(error_of(h + "0,0,0,0,0,0,0,0,0,0,0.002\n0,1,0,0,0,0,0,0,0,0,0.002\n")
-                .find(":3: duplicate id 0"),
+                .find(":3: duplicate id 0 (first on line 2)"),
             std::string::npos);
   EXPECT_NE(error_of(h + "0,0,0,0,0,0\n").find("expected 11 columns"), std::string::npos);
   EXPECT_NE(error_of(h + "0,x,0,0,0,0,0,0,0,0,0.002\n").find("not a number"), std::string::npos);

@@ -211,6 +211,33 @@ TEST(Scene, LaterErrorsNameTheLineOfTheirKey) {
   EXPECT_EQ(where_given(set, {"drum.end_walls", "tablets.fill"}),
             "command line (--set tablets.fill): ");
   EXPECT_EQ(where_given(Scene{}, {"drum.rpm"}), "");  // built in code
+  // Keys in arrays of tables have lines too.
+  const Scene planes =
+      parse_scene("[drum]\nrpm = 30.0\n[[planes]]\npoint = [0.0, -0.01, 0.0]\n"
+                  "normal = [0.0, 1.0, 0.0]\n",
+                  "p.toml");
+  EXPECT_EQ(planes.key_lines.at("planes[0].normal"), 5);
+  // A table given by --set gives every key in it: none has a line, and the command line is
+  // blamed for them (a rule about the wall's modulus named line 31 of the file for
+  // --set 'material.tablet={...}'; 2026-12-17 review).
+  Scene table = parse_scene(text, "cfg.toml", {"drum={rpm=5.0}", "planes=[]"});
+  table.source_path = "cfg.toml";
+  EXPECT_EQ(table.key_lines.count("drum.rpm"), 0u);
+  EXPECT_EQ(where_given(table, {"drum.rpm"}), "command line (--set drum): ");
+  EXPECT_EQ(where_given(table, {"planes[0].normal"}), "command line (--set planes): ");
+  EXPECT_EQ(where_given(table, {"tablets.fill"}), "cfg.toml:6: ");
+}
+
+// set_gives: the key itself, a table above it, or a key below it; never a mere prefix.
+TEST(Scene, ASetKeyGivesItsTableAndWhatIsInIt) {
+  EXPECT_TRUE(set_gives("drum.rpm", "drum.rpm"));
+  EXPECT_TRUE(set_gives("drum", "drum.rpm"));
+  EXPECT_TRUE(set_gives("planes", "planes[0].normal"));
+  EXPECT_TRUE(set_gives("drum.rpm", "drum"));
+  EXPECT_FALSE(set_gives("drum.r", "drum.rpm"));
+  EXPECT_FALSE(set_gives("dru", "drum.rpm"));
+  EXPECT_FALSE(set_gives("drum.rpm", "drum.rpm_max"));
+  EXPECT_FALSE(set_gives("spray", "drum.rpm"));
 }
 
 // A spray beam given as a point and a direction must come within its radius of the drum
