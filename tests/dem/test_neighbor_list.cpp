@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <set>
 #include <utility>
@@ -93,6 +94,63 @@ TEST_P(NeighborListCase, FindsExactlyThePairsWithinTheCutoff) {
     const Cloud s = in_cell_order(sorted_list, c, skin);
     EXPECT_EQ(listed(sorted_list, s, skin, true), brute_force(s, skin)) << "seed " << seed;
   }
+}
+
+// The rebuild rule: while the two largest displacements since the build add up to no more than
+// the skin, every touching pair (distance < r_i + r_j) is listed. Random moves scaled to the
+// bound, and the tightest case: an unlisted pair just outside the cutoff moved straight at each
+// other by 0.69 and 0.3 skins (LAMMPS' rule, any move over skin/2, would rebuild there).
+TEST_P(NeighborListCase, NoContactIsMissedUntilTheTwoLargestMovesExceedTheSkin) {
+  const auto [r_lo, r_hi] = GetParam();
+  const double skin = 0.5 * r_hi;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const Cloud c = random_cloud(400, 0.03, r_lo, r_hi, seed);
+    NeighborList list;
+    const PairSet have = listed(list, c, skin, false);
+    std::mt19937 gen(seed);
+    std::normal_distribution<double> dir(0, 1);
+    std::exponential_distribution<double> size(1);
+    const int n = static_cast<int>(c.radius.size());
+    std::vector<double> move(3 * n), len(n);
+    for (int i = 0; i < n; ++i) {
+      double l2 = 0;
+      for (int a = 0; a < 3; ++a) l2 += (move[3 * i + a] = dir(gen)) * move[3 * i + a];
+      len[i] = size(gen);
+      for (int a = 0; a < 3; ++a) move[3 * i + a] *= len[i] / std::sqrt(l2);
+    }
+    std::vector<double> sorted = len;
+    std::sort(sorted.rbegin(), sorted.rend());
+    const double scale = skin / (sorted[0] + sorted[1]);  // the two largest add up to the skin
+    Cloud moved = c;
+    double far1_2 = 0, far2_2 = 0;
+    for (int i = 0; i < n; ++i) {
+      for (int a = 0; a < 3; ++a) moved.pos[3 * i + a] += scale * move[3 * i + a];
+      NeighborList::keep_largest(list.moved2(i, &moved.pos[3 * i]), far1_2, far2_2);
+    }
+    EXPECT_NEAR(std::sqrt(far1_2) + std::sqrt(far2_2), skin, 1e-12 * skin);
+    for (const auto& pair : brute_force(moved, 0.0))  // touching now
+      EXPECT_TRUE(have.count(pair)) << "seed " << seed << ": missed " << pair.first << ", "
+                                    << pair.second;
+  }
+  // Two tablets 1.0001 skins outside the cutoff, on the x axis.
+  Cloud two;
+  two.radius = {r_lo, r_hi};
+  const double gap = r_lo + r_hi + 1.0001 * skin;
+  two.pos = {0.01, 0.01, 0.01, 0.01 + gap, 0.01, 0.01};
+  NeighborList list;
+  EXPECT_TRUE(listed(list, two, skin, false).empty());
+  two.pos[0] += 0.69 * skin;
+  two.pos[3] -= 0.3 * skin;
+  double far1_2 = 0, far2_2 = 0;
+  for (int i = 0; i < 2; ++i)
+    NeighborList::keep_largest(list.moved2(i, &two.pos[3 * i]), far1_2, far2_2);
+  EXPECT_FALSE(list.needs_rebuild(far1_2, far2_2));
+  EXPECT_GT(two.pos[3] - two.pos[0], r_lo + r_hi);  // and indeed not touching
+  two.pos[0] += 0.02 * skin;  // 1.01 skins in all
+  far1_2 = far2_2 = 0;
+  for (int i = 0; i < 2; ++i)
+    NeighborList::keep_largest(list.moved2(i, &two.pos[3 * i]), far1_2, far2_2);
+  EXPECT_TRUE(list.needs_rebuild(far1_2, far2_2));
 }
 
 INSTANTIATE_TEST_SUITE_P(Sizes, NeighborListCase,

@@ -205,12 +205,12 @@ constexpr int kTakeBackRows = 2 * kBlock;
 // next step's first half kick and drift (every other step).
 enum class Sweep { kForces, kFinish, kFinishAndNext };
 
-// What one thread saw during a step: its first failure, its largest overlap ratio, and whether one
-// of its tablets moved more than skin/2 since the last neighbour-list build.
+// What one thread saw during a step: its first failure, its largest overlap ratio, and the two
+// largest squared displacements of its tablets since the last neighbour-list build.
 struct alignas(kLinePairBytes) ThreadFlags {
   Failure failure;
   double max_overlap = 0;
-  bool rebuild = false;
+  double far1_2 = 0, far2_2 = 0;
   double busy = 0;  // seconds spent on pairs and tablets since the last partition (not waiting)
   double build_busy = 0;  // seconds in the last build's per-row phases (not waiting)
 };
@@ -239,6 +239,8 @@ class DemBackend final : public Backend {
                    "sweep %.3f s, waiting at the step's end %.3f s\n",
                    t, p.rebuild, p.cross, p.wait_cross, p.sweep, p.wait_step);
     }
+    std::fprintf(stderr, "dem profile: %lld neighbour-list builds, %d listed pairs\n",
+                 static_cast<long long>(neighbors_.builds()), neighbors_.pair_count());
   }
   std::string_view name() const override { return "dem"; }
 
@@ -339,9 +341,10 @@ class DemBackend final : public Backend {
   // Per step: thread t > 0 computes the cross pairs thread t - 1 owns and flags them ready; then
   // every thread sweeps (pairs, walls, second half kick, stability check, and unless it is the
   // call's last step the next step's first half kick and drift), waiting for cross pairs only
-  // where it needs them; one barrier ends the step. A neighbour-list rebuild (when a tablet has
-  // moved more than skin/2) adds eight. Each thread keeps its first failure and largest overlap
-  // in its own cache line, and publishes "needs a rebuild" and "failed" tagged with the step
+  // where it needs them; one barrier ends the step. A neighbour-list rebuild (when the two
+  // largest displacements add up to more than the skin) adds eight. Each thread keeps its first
+  // failure, largest overlap and largest displacements in its own cache line, and publishes its
+  // two largest displacements and "failed" tagged with the step
   // (signals_: a thread already in the next step must not change what a slower one reads for
   // this one); all read them alike after the barrier, so all take the same branch.
   void advance(const Model& model, State& s, int n_steps, Failure& failure) {
@@ -376,11 +379,18 @@ class DemBackend final : public Backend {
       for (int it = 0; it < n_steps; ++it) {
         const std::int64_t token = epoch_ + it + 1;
         taken = it + 1;
-        bool moved = false;
+        // The two largest displacements of all tablets: the same values at any split, so the
+        // same decision at any thread count.
+        double far1_2 = 0, far2_2 = 0;
         for (int u = 0; u < threads; ++u) {
           const StepSignals& signals = barrier_.payload(u);
-          moved = moved || signals.rebuild_at[token & 1].load(std::memory_order_relaxed) == token;
+          if (signals.far_at[token & 1].load(std::memory_order_relaxed) != token) continue;
+          dem::NeighborList::keep_largest(signals.far1_2[token & 1].load(std::memory_order_relaxed),
+                                     far1_2, far2_2);
+          dem::NeighborList::keep_largest(signals.far2_2[token & 1].load(std::memory_order_relaxed),
+                                     far1_2, far2_2);
         }
+        const bool moved = neighbors_.needs_rebuild(far1_2, far2_2);
         const double t_start = seconds_now();
         if (moved) {
           barrier_.wait(tid);  // everyone has read the signals
@@ -446,14 +456,17 @@ class DemBackend final : public Backend {
       for (int a = 0; a < 3; ++a) neighbors_.history(cross_[c])[a] = cross_hist_[3 * c + a];
   }
 
-  // Thread t's signals for the step with token `next`: its rebuild flag (then cleared) and, once,
-  // the step it first failed in. Read by all after the next barrier; tagged by step so that a
-  // thread already in the next step cannot change what a slower one reads for this one.
+  // Thread t's signals for the step with token `next`: its two largest displacements (then
+  // cleared) and, once, the step it first failed in. Read by all after the next barrier; in
+  // slots by step parity, tagged by step, so that a thread already in the next step cannot
+  // change what a slower one reads for this one.
   void publish(int t, std::int64_t next) {
     ThreadFlags& f = flags_[t];
     StepSignals& signals = barrier_.payload(t);
-    signals.rebuild_at[next & 1].store(f.rebuild ? next : 0, std::memory_order_relaxed);
-    f.rebuild = false;
+    signals.far1_2[next & 1].store(f.far1_2, std::memory_order_relaxed);
+    signals.far2_2[next & 1].store(f.far2_2, std::memory_order_relaxed);
+    signals.far_at[next & 1].store(next, std::memory_order_relaxed);
+    f.far1_2 = f.far2_2 = 0;
     if (f.failure.kind && signals.failed_at.load(std::memory_order_relaxed) == INT64_MAX)
       signals.failed_at.store(next - 1, std::memory_order_relaxed);
   }
@@ -785,7 +798,7 @@ class DemBackend final : public Backend {
     x.store(&s.pos[3 * i]);
     const double ws[3] = {w.x, w.y, w.z}, xs[3] = {x.x, x.y, x.z};
     rotate_quaternion(&s.quat[4 * i], ws, model.dt, step % 16 == 0);
-    if (neighbors_.moved_beyond_skin(i, xs)) flags.rebuild = true;
+    dem::NeighborList::keep_largest(neighbors_.moved2(i, xs), flags.far1_2, flags.far2_2);
   }
 
   // The instability guard for tablet i with velocity v at the end of its step: excessive wall
@@ -1233,7 +1246,8 @@ class DemBackend final : public Backend {
   dem::ReadyFlags ready_;                 // thread t's cross pairs are computed (by t + 1)
   int ready_threads_ = 0;
   struct StepSignals {                    // what a thread tells the others about a step
-    std::atomic<std::int64_t> rebuild_at[2] = {0, 0};  // by token parity: rebuild before it
+    std::atomic<std::int64_t> far_at[2] = {0, 0};      // by token parity: the step of far*_2
+    std::atomic<double> far1_2[2] = {0.0, 0.0}, far2_2[2] = {0.0, 0.0};  // largest moves^2
     std::atomic<std::int64_t> failed_at{INT64_MAX};     // token of its first failing step
   };
   dem::SpinBarrier<StepSignals> barrier_;  // signals travel with the arrival

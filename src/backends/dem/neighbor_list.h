@@ -4,8 +4,10 @@
 // Design: a half list in CSR form (pairs i < j, each i's partners in cell-scan order). A uniform
 // grid with cells >= 2 r_max + skin over the tablets' bounding box sorts tablets into cells
 // (counting sort, no allocation after warm-up); each tablet scans the 27 cells around it. The
-// list is rebuilt when any tablet has moved more than skin/2 since the last build, which
-// guarantees no contact is missed. The same grid gives the cell order the DEM backend renumbers
+// list is rebuilt when the two largest displacements since the last build add up to more than
+// the skin, which guarantees no contact is missed: an unlisted pair was at least r_i + r_j + skin
+// apart at the build, and comes closer by at most d_i + d_j (LAMMPS' rule, any displacement over
+// skin/2, is the same bound with both taken as the largest). The same grid gives the cell order the DEM backend renumbers
 // its tablets by (spatial sorting: neighbours in space are neighbours in memory, and each
 // thread's contiguous share of tablets is a compact region). At a rebuild, the history of pairs
 // present in both lists is carried over through that renumbering (a short search of the old
@@ -13,6 +15,7 @@
 // separated (history zero anyway).
 #pragma once
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -48,11 +51,26 @@ class NeighborList {
     const long long e = static_cast<long long>(n) * (t + 1) / threads;
     return {static_cast<int>(b), static_cast<int>(e)};
   }
-  // True when tablet i (now at x) has moved more than skin/2 since the last build.
-  bool moved_beyond_skin(int i, const double* x) const {
+  // The squared distance tablet i (now at x) has moved since the last build.
+  double moved2(int i, const double* x) const {
     const double* x0 = &pos_at_build_[3 * i];
     const double dx = x[0] - x0[0], dy = x[1] - x0[1], dz = x[2] - x0[2];
-    return dx * dx + dy * dy + dz * dz > 0.25 * skin_ * skin_;
+    return dx * dx + dy * dy + dz * dz;
+  }
+  // Whether the list may miss a contact, given the two largest squared displacements since the
+  // last build (largest first; 0 for none): when they add up to more than the skin.
+  bool needs_rebuild(double far1_2, double far2_2) const {
+    return std::sqrt(far1_2) + std::sqrt(far2_2) > skin_;
+  }
+  // Keeps the two largest of the squared displacements fed to it (far1_2 >= far2_2).
+  static void keep_largest(double d2, double& far1_2, double& far2_2) {
+    if (d2 <= far2_2) return;
+    if (d2 > far1_2) {
+      far2_2 = far1_2;
+      far1_2 = d2;
+    } else {
+      far2_2 = d2;
+    }
   }
 
   int pair_begin(int i) const { return start_[i]; }
