@@ -101,10 +101,8 @@ void check_backend_settings(const Scene& scene, const Model& model, const std::s
     backend->check_settings(model);
   } catch (const InputError& e) {
     // The backend knows its key, not where it was given: the file, or the command line.
-    const std::string what = e.what();
-    const std::string key = what.substr(0, what.find(' '));
-    if (key.rfind("backend.", 0) != 0) throw;
-    throw InputError(where_given(scene, {key}) + what);
+    if (e.key().empty()) throw;
+    throw InputError(where_given(scene, {e.key()}) + e.what());
   }
   if (runs && scene.output.checkpoint_interval > 0 && !backend->can_checkpoint())
     throw InputError(where_given(scene, {"output.checkpoint_interval"}) +

@@ -2,6 +2,7 @@
 #pragma once
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace drumsim {
 
@@ -14,9 +15,17 @@ enum ExitCode : int {
 };
 
 // An error in what the user gave us: scene, CSV, command line. Message names file:line and key.
+// One raised where the file is not known (a backend checks its Model) names the scene key it is
+// about in key(), for the caller to say where that key was given (where_given).
 class InputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+  InputError(const std::string& message, std::string key)
+      : std::runtime_error(message), key_(std::move(key)) {}
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string key_;
 };
 
 // A failure while running: instability, write failure. Message names step and tablet.

@@ -210,16 +210,29 @@ TEST(LiggghtsDeck, LastFrameIsWrittenWhenRunLengthIsNotAMultipleOfTheDumpInterva
   EXPECT_EQ(dump_path(23), "post/dump.0000000023.liggghts");
 }
 
+// Each refusal names the scene key it is about (InputError::key), for the CLI to say where
+// that key was given.
 TEST(LiggghtsDeck, RefusesWhatLiggghtsCannotExpress) {
-  Fixture f = make_fixture({"contact.tangential_damping=\"tsuji\""});
-  EXPECT_THROW(build_deck(f.model, f.state, spec()), InputError);
-  f = make_fixture({"contact.slip_direction=\"velocity\""});
-  EXPECT_THROW(build_deck(f.model, f.state, spec()), InputError);
-  f = make_fixture();
+  auto key_of_refusal = [](const Fixture& f) {
+    try {
+      build_deck(f.model, f.state, spec());
+    } catch (const InputError& e) {
+      return e.key();
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(key_of_refusal(make_fixture({"contact.tangential_damping=\"tsuji\""})),
+            "contact.tangential_damping");
+  EXPECT_EQ(key_of_refusal(make_fixture({"contact.slip_direction=\"velocity\""})),
+            "contact.slip_direction");
+  Fixture f = make_fixture();
   f.model.drum_enabled = false;
-  EXPECT_THROW(build_deck(f.model, f.state, spec()), InputError);
-  f = make_fixture({"material.tablet.restitution=0.04"});
-  EXPECT_THROW(build_deck(f.model, f.state, spec()), InputError);
+  EXPECT_EQ(key_of_refusal(f), "drum.enabled");
+  EXPECT_EQ(key_of_refusal(make_fixture({"material.tablet.restitution=0.04"})),
+            "material.tablet.restitution");
+  EXPECT_EQ(key_of_refusal(make_fixture({"material.wall.restitution=0.04"})),
+            "material.wall.restitution");
+  EXPECT_EQ(key_of_refusal(make_fixture()), "(accepted)");
 }
 
 TEST(LiggghtsMesh, CylinderIsAreaEquivalentWithInwardNormalsAndSmallSagitta) {

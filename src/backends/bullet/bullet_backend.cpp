@@ -68,7 +68,7 @@ class BulletBackend final : public Backend {
                     "of the run (at most %.0f). Use backend.bullet.dt >= %.3g s.",
                     def_.dt, model.dt / def_.dt, model.dt, kMaxStepsPerStep,
                     model.dt / kMaxStepsPerStep);
-      throw InputError(buf);
+      throw InputError(buf, "backend.bullet.dt");
     }
     if (def_.dt > limit) {
       char buf[320];
@@ -76,7 +76,7 @@ class BulletBackend final : public Backend {
                     "backend.bullet.dt = %g s is too long: a tablet at %.2f m/s would move more "
                     "than its radius (%.3g m) per step. Use backend.bullet.dt <= %.3g s.",
                     def_.dt, v, model.r_min, limit);
-      throw InputError(buf);
+      throw InputError(buf, "backend.bullet.dt");
     }
   }
 

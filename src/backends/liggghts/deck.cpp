@@ -190,27 +190,37 @@ std::string dump_path(std::int64_t step) {
 }
 
 void check_supported(const Model& m) {
-  auto refuse = [](const std::string& what) {
-    throw InputError("--backend liggghts: " + what + " (or use --backend dem)");
+  // (key: the scene key it is about, for the caller to say where it was given)
+  auto refuse = [](const std::string& what, const char* key) {
+    throw InputError("--backend liggghts: " + what + " (or use --backend dem)", key);
   };
-  if (m.n < 1) refuse("the scene has no tablets");
-  if (!m.drum_enabled) refuse("drum.enabled = false is not supported: the deck models a drum");
+  if (m.n < 1) refuse("the scene has no tablets", "");
+  if (!m.drum_enabled)
+    refuse("drum.enabled = false is not supported: the deck models a drum", "drum.enabled");
   if (m.tangential_damping != TangentialDamping::kHertzMindlin)
     refuse("contact.tangential_damping = \"tsuji\" has no LIGGGHTS equivalent; set "
-           "\"hertz-mindlin\"");
+           "\"hertz-mindlin\"",
+           "contact.tangential_damping");
   if (m.slip_direction != SlipDirection::kSpring)
-    refuse("contact.slip_direction = \"velocity\" has no LIGGGHTS equivalent; set \"spring\"");
+    refuse("contact.slip_direction = \"velocity\" has no LIGGGHTS equivalent; set \"spring\"",
+           "contact.slip_direction");
   for (const PairLaw* law : {&m.tablet_tablet, &m.tablet_wall})
     if (liggghts_restitution(*law) <= 0.05 || law->restitution > 1)
       refuse("LIGGGHTS needs 0.05 < coefficientRestitution <= 1; restitution " +
-             std::to_string(law->restitution) + " calibrates to " +
-             std::to_string(liggghts_restitution(*law)));
+                 std::to_string(law->restitution) + " calibrates to " +
+                 std::to_string(liggghts_restitution(*law)),
+             law == &m.tablet_tablet ? "material.tablet.restitution"
+                                     : "material.wall.restitution");
   const Materials mat = recover_materials(m);
-  for (double nu : {mat.nu_tablet, mat.nu_wall})
-    if (!(nu >= -1e-12 && nu <= 0.5 + 1e-12))
-      refuse("LIGGGHTS needs 0 <= poisson_ratio <= 0.5 (got " + std::to_string(nu) + ")");
+  if (!(mat.nu_tablet >= -1e-12 && mat.nu_tablet <= 0.5 + 1e-12))
+    refuse("LIGGGHTS needs 0 <= poisson_ratio <= 0.5 (got " + std::to_string(mat.nu_tablet) + ")",
+           "material.tablet.poisson_ratio");
+  if (!(mat.nu_wall >= -1e-12 && mat.nu_wall <= 0.5 + 1e-12))
+    refuse("LIGGGHTS needs 0 <= poisson_ratio <= 0.5 (got " + std::to_string(mat.nu_wall) + ")",
+           "material.wall.poisson_ratio");
   if (!(mat.e_wall > 0) || !std::isfinite(mat.e_wall))
-    refuse("the wall material's Young's modulus must be finite and positive");
+    refuse("the wall material's Young's modulus must be finite and positive",
+           "material.wall.youngs_modulus");
 }
 
 std::vector<DeckFile> build_deck(const Model& m, const State& s, const DeckSpec& spec) {
