@@ -384,11 +384,10 @@ class DemBackend final : public Backend {
         double far1_2 = 0, far2_2 = 0;
         for (int u = 0; u < threads; ++u) {
           const StepSignals& signals = barrier_.payload(u);
-          if (signals.far_at[token & 1].load(std::memory_order_relaxed) != token) continue;
-          dem::NeighborList::keep_largest(signals.far1_2[token & 1].load(std::memory_order_relaxed),
-                                     far1_2, far2_2);
-          dem::NeighborList::keep_largest(signals.far2_2[token & 1].load(std::memory_order_relaxed),
-                                     far1_2, far2_2);
+          const int slot = static_cast<int>(token & 1);
+          if (signals.far_at[slot].load(std::memory_order_relaxed) != token) continue;
+          for (const auto* far : {&signals.far1_2[slot], &signals.far2_2[slot]})
+            dem::NeighborList::keep_largest(far->load(std::memory_order_relaxed), far1_2, far2_2);
         }
         const bool moved = neighbors_.needs_rebuild(far1_2, far2_2);
         const double t_start = seconds_now();

@@ -7,12 +7,12 @@
 // list is rebuilt when the two largest displacements since the last build add up to more than
 // the skin, which guarantees no contact is missed: an unlisted pair was at least r_i + r_j + skin
 // apart at the build, and comes closer by at most d_i + d_j (LAMMPS' rule, any displacement over
-// skin/2, is the same bound with both taken as the largest). The same grid gives the cell order the DEM backend renumbers
-// its tablets by (spatial sorting: neighbours in space are neighbours in memory, and each
-// thread's contiguous share of tablets is a compact region). At a rebuild, the history of pairs
-// present in both lists is carried over through that renumbering (a short search of the old
-// owner's row; a pair whose owner changes gets its spring negated); pairs that drop out had
-// separated (history zero anyway).
+// skin/2, is the same bound with both taken as the largest). The same grid gives the cell order
+// the DEM backend renumbers its tablets by (spatial sorting: neighbours in space are neighbours
+// in memory, and each thread's contiguous share of tablets is a compact region). At a rebuild,
+// the history of pairs present in both lists is carried over through that renumbering (a short
+// search of the old owner's row; a pair whose owner changes gets its spring negated); pairs that
+// drop out had separated (history zero anyway).
 #pragma once
 #include <algorithm>
 #include <cmath>
