@@ -162,14 +162,24 @@ inline bool set_gives(std::string_view given, std::string_view key) {
          starts(given, key, '.');
 }
 
+// Of the --set keys `set`, the one that gave `key` (set_gives), the most specific when several
+// did ("drum.rpm" rather than "drum"); null when none.
+template <class Keys>
+const std::string* set_giving(const Keys& set, std::string_view key) {
+  const std::string* best = nullptr;
+  for (const std::string& given : set)
+    if (set_gives(given, key) && (!best || given.size() > best->size())) best = &given;
+  return best;
+}
+
 // The prefix of an error about `keys`: "command line (--set KEY): " for the first of them given
 // by --set (set_gives), else "FILE:LINE: " with the line of the first of them, in the order
 // given, written in the file, else "FILE: " (all at their defaults), else "" (a scene built in
 // code).
 inline std::string where_given(const Scene& scene, std::initializer_list<std::string_view> keys) {
   for (std::string_view k : keys)
-    for (const std::string& given : scene.set_keys)
-      if (set_gives(given, k)) return "command line (--set " + given + "): ";
+    if (const std::string* given = set_giving(scene.set_keys, k))
+      return "command line (--set " + *given + "): ";
   if (scene.source_path.empty()) return std::string();
   for (std::string_view k : keys)
     if (const auto at = scene.key_lines.find(k); at != scene.key_lines.end())

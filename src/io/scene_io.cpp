@@ -204,11 +204,8 @@ class TomlReader final : public SchemaVisitor {
                             const std::string& msg) const {
     std::string where = origin_;
     // The key, a table above it or a key below it came from --set: blame the command line.
-    std::string given;
-    for (const std::string& o : overridden_)
-      if (set_gives(o, full)) given = o;
-    if (!given.empty())
-      where = "command line (--set " + given + ")";
+    if (const std::string* given = set_giving(overridden_, full))
+      where = "command line (--set " + *given + ")";
     else if (n && n->source().begin.line > 0)
       where += ":" + std::to_string(n->source().begin.line);
     throw InputError(where + ": key '" + full + "': " + msg);
@@ -232,9 +229,7 @@ class TomlReader final : public SchemaVisitor {
     if (n) {
       const std::string full = join(path_, key);
       used_.insert(full);
-      const bool from_set = std::any_of(overridden_.begin(), overridden_.end(),
-                                        [&](const std::string& o) { return set_gives(o, full); });
-      if (n->source().begin.line > 0 && !from_set)
+      if (n->source().begin.line > 0 && !set_giving(overridden_, full))
         lines_[full] = static_cast<int>(n->source().begin.line);
     }
     return n;
