@@ -162,18 +162,28 @@ inline bool set_gives(std::string_view given, std::string_view key) {
          starts(given, key, '.');
 }
 
-// Of the --set keys `set`, the one that gave `key` (set_gives), the most specific when several
-// did ("drum.rpm" rather than "drum"); null when none.
+// Of the --set keys `set`, the one that gave `key` (set_gives), the closest to it when several
+// did: the key itself, else the nearest table above it ("drum.rpm" before "drum" for
+// "drum.rpm.x"), else the nearest key below it; null when none.
 template <class Keys>
 const std::string* set_giving(const Keys& set, std::string_view key) {
   const std::string* best = nullptr;
-  for (const std::string& given : set)
-    if (set_gives(given, key) && (!best || given.size() > best->size())) best = &given;
+  std::size_t best_distance = 0;
+  for (const std::string& given : set) {
+    if (!set_gives(given, key)) continue;
+    // 0 for the key, its length below the table for a table above, more for a key below
+    const std::size_t distance =
+        given.size() <= key.size() ? key.size() - given.size() : key.size() + given.size();
+    if (!best || distance < best_distance) {
+      best = &given;
+      best_distance = distance;
+    }
+  }
   return best;
 }
 
 // The prefix of an error about `keys`: "command line (--set KEY): " for the first of them given
-// by --set (set_gives), else "FILE:LINE: " with the line of the first of them, in the order
+// by --set (KEY: set_giving), else "FILE:LINE: " with the line of the first of them, in the order
 // given, written in the file, else "FILE: " (all at their defaults), else "" (a scene built in
 // code).
 inline std::string where_given(const Scene& scene, std::initializer_list<std::string_view> keys) {

@@ -238,17 +238,23 @@ TEST(Scene, ASetKeyGivesItsTableAndWhatIsInIt) {
   EXPECT_FALSE(set_gives("dru", "drum.rpm"));
   EXPECT_FALSE(set_gives("drum.rpm", "drum.rpm_max"));
   EXPECT_FALSE(set_gives("spray", "drum.rpm"));
-  // Of several that give it, the most specific is blamed, by the parser and later rules alike.
+  // Of several that give it, the closest is blamed, by the parser and later rules alike: the
+  // key itself, else the nearest table above it, else a key below it.
   const std::vector<std::string> both = {"drum", "drum.rpm", "spray"};
   ASSERT_NE(set_giving(both, "drum.rpm"), nullptr);
   EXPECT_EQ(*set_giving(both, "drum.rpm"), "drum.rpm");
   EXPECT_EQ(*set_giving(both, "drum.diameter"), "drum");
+  EXPECT_EQ(*set_giving(both, "drum"), "drum");
+  EXPECT_EQ(*set_giving(std::vector<std::string>{"drum.rpm", "planes"}, "drum"), "drum.rpm");
+  EXPECT_EQ(*set_giving(std::vector<std::string>{"planes", "planes[0]"}, "planes[0].normal"),
+            "planes[0]");
   EXPECT_EQ(set_giving(both, "tablets.fill"), nullptr);
   Scene s = parse_scene("[drum]\nrpm = 30.0\n", "cfg.toml", {"drum={rpm=5.0}", "drum.rpm=6.0"});
   s.source_path = "cfg.toml";
   EXPECT_EQ(where_given(s, {"drum.rpm"}), "command line (--set drum.rpm): ");
   try {
-    parse_scene("[drum]\nrpm = 30.0\n", "cfg.toml", {"drum={diameter=0.05}", "drum.diameter=-0.06"});
+    parse_scene("[drum]\nrpm = 30.0\n", "cfg.toml",
+                {"drum={diameter=0.05}", "drum.diameter=-0.06"});
     ADD_FAILURE() << "a negative diameter was accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("command line (--set drum.diameter)"), std::string::npos)
