@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
+#include <utility>
 
 #include "backends/liggghts/stl_mesh.h"
 #include "core/error.h"
@@ -212,12 +213,12 @@ void check_supported(const Model& m) {
              law == &m.tablet_tablet ? "material.tablet.restitution"
                                      : "material.wall.restitution");
   const Materials mat = recover_materials(m);
-  if (!(mat.nu_tablet >= -1e-12 && mat.nu_tablet <= 0.5 + 1e-12))
-    refuse("LIGGGHTS needs 0 <= poisson_ratio <= 0.5 (got " + std::to_string(mat.nu_tablet) + ")",
-           "material.tablet.poisson_ratio");
-  if (!(mat.nu_wall >= -1e-12 && mat.nu_wall <= 0.5 + 1e-12))
-    refuse("LIGGGHTS needs 0 <= poisson_ratio <= 0.5 (got " + std::to_string(mat.nu_wall) + ")",
-           "material.wall.poisson_ratio");
+  const std::pair<double, const char*> poisson[] = {
+      {mat.nu_tablet, "material.tablet.poisson_ratio"},
+      {mat.nu_wall, "material.wall.poisson_ratio"}};
+  for (const auto& [nu, key] : poisson)
+    if (!(nu >= -1e-12 && nu <= 0.5 + 1e-12))
+      refuse("LIGGGHTS needs 0 <= poisson_ratio <= 0.5 (got " + std::to_string(nu) + ")", key);
   if (!(mat.e_wall > 0) || !std::isfinite(mat.e_wall))
     refuse("the wall material's Young's modulus must be finite and positive",
            "material.wall.youngs_modulus");
