@@ -255,6 +255,7 @@ int main(int argc, char** argv) {
     };
     double pinned_best[CPU_SETSIZE] = {}, best_two = 0;  // fastest per CPU; fastest 2-thread
     double pinned_unpaused[CPU_SETSIZE] = {}, best_two_unpaused = 0;  // the same without pauses
+    double best_pair = 0, best_pair_unpaused = 0;  // fastest "i2": what two busy vCPUs give
     bool any_paused = false;
     for (std::size_t k = 0; k < runs.size(); ++k) {
       const bool independent = runs[k].independent;
@@ -284,9 +285,11 @@ int main(int argc, char** argv) {
         pinned_best[cpu] = std::max(pinned_best[cpu], rate);
         pinned_unpaused[cpu] = std::max(pinned_unpaused[cpu], rate_unpaused);
       }
-      if (!independent && count == 2) {
-        best_two = std::max(best_two, rate);
-        best_two_unpaused = std::max(best_two_unpaused, rate_unpaused);
+      if (count == 2) {
+        double& best = independent ? best_pair : best_two;
+        double& best_unpaused = independent ? best_pair_unpaused : best_two_unpaused;
+        best = std::max(best, rate);
+        best_unpaused = std::max(best_unpaused, rate_unpaused);
       }
       const double wall = *std::max_element(walls.begin(), walls.end());
       if (k == 0) base = rate;
@@ -316,8 +319,10 @@ int main(int argc, char** argv) {
               ",\"unpaused_particle_steps_per_s\":" + std::to_string(rate_unpaused) + "}";
     }
     // The fastest 2-thread run against the 1-thread speed of the CPUs it runs on: the mean of
-    // each CPU's fastest pinned run.
-    auto against_pinned = [&](const double* per_cpu_best, double two, const char* what) {
+    // each CPU's fastest pinned run; and, with an "i2" run, against two independent runs at
+    // once (the host's own ceiling for two busy vCPUs, which the threads' coupling is below).
+    auto against_pinned = [&](const double* per_cpu_best, double two, double pair,
+                              const char* what) {
       double mean = 0;
       int cpus = 0;
       std::string per_cpu;
@@ -333,9 +338,15 @@ int main(int argc, char** argv) {
       std::printf("%sfastest pinned 1-thread run per CPU:%s mean %.3f M; fastest 2-thread run"
                   " %.3f M = x%.2f that mean\n",
                   what, per_cpu.c_str(), mean * 1e-6, two * 1e-6, two / mean);
+      if (pair > 0)
+        std::printf("%stwo independent 1-thread runs at once: %.3f M = x%.2f that mean; the"
+                    " 2-thread run made %.0f %% of it\n",
+                    what, pair * 1e-6, pair / mean, 100 * two / pair);
     };
-    against_pinned(pinned_best, best_two, "");
-    if (any_paused) against_pinned(pinned_unpaused, best_two_unpaused, "without host pauses: ");
+    against_pinned(pinned_best, best_two, best_pair, "");
+    if (any_paused)
+      against_pinned(pinned_unpaused, best_two_unpaused, best_pair_unpaused,
+                     "without host pauses: ");
     if (threaded) {
       print_round_trip("after");
       const std::vector<double> one = host_pauses(1, 2.0), two = host_pauses(2, 2.0);
