@@ -28,9 +28,19 @@
 // chosen at each neighbour-list build, in proportion to the speed each thread showed (see
 // partition()).
 //
+// What crosses between cores: thread t + 1 reads thread t's boundary rows not in place but from
+// an export buffer that thread t fills as it drifts those rows, and it hands its results over
+// the same way, both with non-temporal stores (stream()): the lines go to memory and leave no
+// copy in the writer's cache, so the reader fetches them from memory instead of from the other
+// core, and the writer never has to take a line back from the reader before writing it again
+// (see export_row_).
+//
 // Contacts are computed in batches (ContactBatch): a block's touching pairs are copied into
 // arrays and one loop, which the compiler vectorises, runs the contact law over them.
 #include <omp.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <array>
@@ -40,6 +50,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -84,6 +95,25 @@ inline std::int64_t failure_key(int i, int sub) {
 // A touching cross pair's result in cross_result_: the force on the pair's owner, then the
 // couple n x F_t.
 constexpr int kCrossResult = 6;
+// An owner row in the export buffer (export_): position, velocity, spin.
+constexpr int kExportRow = 9;
+
+// A store that bypasses the cache (x86-64 MOVNTI): for lines another core reads next. Others
+// see it only after fence_streams() and a release store.
+inline void stream(double* p, double v) {
+#if defined(__x86_64__)
+  long long bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  _mm_stream_si64(reinterpret_cast<long long*>(p), bits);
+#else
+  *p = v;
+#endif
+}
+inline void fence_streams() {
+#if defined(__x86_64__)
+  _mm_sfence();
+#endif
+}
 
 // Touching pairs in structure-of-arrays form for the vectorised contact kernel (contact_batch),
 // and the pairs of a sweep in pair order (pending: computed here, or a cross pair). kBatch slots;
@@ -397,7 +427,10 @@ class DemBackend final : public Backend {
         }
         const double t0 = seconds_now();
         if (tid > 0) {  // the cross pairs thread tid - 1 owns; then tell it (and later threads)
-          cross_pairs(model, s, tid, cross_begin_[tid - 1], cross_begin_[tid], mine);
+          // The owner's export is for this step unless a build renumbered the rows since.
+          const bool exported =
+              !moved && barrier_.payload(tid - 1).export_at.load(std::memory_order_relaxed) == token;
+          cross_pairs(model, s, tid, cross_begin_[tid - 1], cross_begin_[tid], exported, mine);
           ready_.signal(tid - 1, token);
         }
         const double t1 = seconds_now();
@@ -835,10 +868,11 @@ class DemBackend final : public Backend {
   }
 
   // Pair k = (i, j) into thread t's batch when the two touch (else its spring is zeroed and false
-  // is returned); cross = its cross-pair slot, or -1.
+  // is returned); cross = its cross-pair slot, or -1. owner: i's row in the export buffer (a
+  // cross pair whose owner exported it), else null: i's state is read in place.
   bool gather_pair(const Model& model, const State& s, int k, int i, int j, int cross,
-                   ContactBatch& b) {
-    const Vec3 d = s.position(j) - s.position(i);
+                   ContactBatch& b, const double* owner = nullptr) {
+    const Vec3 d = s.position(j) - (owner ? Vec3::load(owner) : s.position(i));
     // All tablets alike: the contact distance is the batch's constant (no radius loads).
     const double ri = b.uniform ? b.radius : model.radius[i];
     const double rj = b.uniform ? b.radius : model.radius[j];
@@ -851,8 +885,9 @@ class DemBackend final : public Backend {
     }
     const int e = b.m++;
     b.pending[b.np++] = {k, i, j, e, cross};
-    const Vec3 v = s.velocity(i) - s.velocity(j);
-    const Vec3 w = Vec3::load(&s.omega[3 * i]) * ri + Vec3::load(&s.omega[3 * j]) * rj;
+    const Vec3 v = (owner ? Vec3::load(owner + 3) : s.velocity(i)) - s.velocity(j);
+    const Vec3 w = Vec3::load(owner ? owner + 6 : &s.omega[3 * i]) * ri +
+                   Vec3::load(&s.omega[3 * j]) * rj;
     const ContactCoefficients& c = pair_coeff(k);
     const double in[] = {d.x, d.y, d.z, dist2, v.x, v.y, v.z, w.x, w.y, w.z, hist[0], hist[1],
                          hist[2], cut, c.kn, c.eta_n0, c.kt0, c.eta_t0, c.mu, c.inv_r_min};
@@ -895,31 +930,35 @@ class DemBackend final : public Backend {
     b.m = b.np = 0;
   }
 
-  // Cross pairs [c0, c1) into their buffer slots, by thread t (the next thread after their owner).
-  void cross_pairs(const Model& model, const State& s, int t, int c0, int c1,
+  // Cross pairs [c0, c1) into their buffer slots, by thread t (the next thread after their owner);
+  // exported: the owner's rows are in export_ for this step (else they are read in place).
+  void cross_pairs(const Model& model, const State& s, int t, int c0, int c1, bool exported,
                    ThreadFlags& flags) {
     ContactBatch& b = *batches_[t];
-    // The owner's rows with cross pairs were written by its core at the end of the last step:
-    // each pair's owner row is fetched kFetchAheadCross pairs ahead, not the whole range at once
-    // (that also pulled the rows in between, which have no cross pair, and stalled on the
-    // core's miss buffers: cross pairs 0.047 -> 0.040 s per simulated second);
+    auto owner_row = [&](int c) -> const double* {
+      return exported ? &export_[export_row_[neighbors_.first_of(cross_[c])]] : nullptr;
+    };
+    // The owner's rows with cross pairs were written at the end of the last step: each pair's
+    // owner row is fetched kFetchAheadCross pairs ahead, not the whole range at once (that also
+    // pulled the rows in between, which have no cross pair, and stalled on the core's miss
+    // buffers: cross pairs 0.047 -> 0.040 s per simulated second);
     auto fetch_owner = [&](int c) {
+      if (const double* e = owner_row(c)) return prefetch_lines(e, e + kExportRow, false);
       const int i = neighbors_.first_of(cross_[c]);
       for (const PageVector<double>* a : {&s.pos, &s.vel, &s.omega})
         prefetch_lines(a->data() + 3 * i, a->data() + 3 * i + 3, false);
     };
     for (int c = c0; c < std::min(c1, c0 + kFetchAheadCross); ++c) fetch_owner(c);
-    // and the flags and results it is about to write, which the owner read last step
+    // and the flags it is about to write, which the owner read last step.
     prefetch_lines(cross_touching_.data() + c0, cross_touching_.data() + c1, true);
-    prefetch_lines(cross_result_.data() + kCrossResult * c0,
-                   cross_result_.data() + kCrossResult * c1, true);
     // The touching ones' results packed in pair order from c0 (flush hands them over in order):
-    // the thread that reads them gets a few dense cache lines, not one per pair.
+    // the thread that reads them gets a few dense cache lines, not one per pair; streamed, as the
+    // export (the owner read them last step: a plain store would first take each line back).
     std::size_t result = c0;
     auto store = [this, &result](const Pending&, const Vec3& f, const Vec3& couple) {
       double* out = &cross_result_[kCrossResult * result++];
-      f.store(out);
-      couple.store(out + 3);
+      const double values[kCrossResult] = {f.x, f.y, f.z, couple.x, couple.y, couple.z};
+      for (int a = 0; a < kCrossResult; ++a) stream(out + a, values[a]);
     };
     // Late in this phase, this thread's own first rows are taken back (see take_back_first_rows).
     const int c_late = c0 + (c1 - c0) * 7 / 8;
@@ -929,10 +968,11 @@ class DemBackend final : public Backend {
       if (c == c_late) take_back_first_rows(s, part_[t], part_[t + 1]);
       if (c + kFetchAheadCross < c1) fetch_owner(c + kFetchAheadCross);
       cross_touching_[c] = gather_pair(model, s, k, neighbors_.first_of(k), neighbors_.partner(k),
-                                       c, b);
+                                       c, b, owner_row(c));
       if (b.full()) flush(model, b, flags, store);
     }
     flush(model, b, flags, store);
+    fence_streams();  // before the ready flag
   }
 
   // Thread t's sweep over its tablets [part_[t], part_[t + 1]) (see the top of the file): the
@@ -977,10 +1017,13 @@ class DemBackend final : public Backend {
     };
     int next_cross = cross_begin_[t], next_result = cross_begin_[t];
     bool own_cross_ready = cross_begin_[t] == cross_begin_[t + 1];
-    // Thread t + 1 has read the boundary rows and written the results: they are fetched a
-    // window ahead of the sweep (rows for writing), not all at once, so the few dozen lines in
-    // flight leave the core's miss buffers to the sweep's own misses.
+    // Thread t + 1 has written the results (and, on the step after a build, read the boundary
+    // rows in place): they are fetched a window ahead of the sweep (rows for writing), not all at
+    // once, so the few dozen lines in flight leave the core's miss buffers to the sweep's own
+    // misses. Skipping the rows' fetch on the other steps gained nothing (2026-12-17).
     int fetched_row = last, fetched_result = cross_begin_[t];
+    // The rows with cross pairs go to the export buffer as they drift (the next step reads them).
+    const bool exporting = mode == Sweep::kFinishAndNext && cross_begin_[t] < cross_begin_[t + 1];
     const int results_end = cross_begin_[t + 1];
     for (int b0 = first; b0 < last; b0 += kBlock) {
       const int b1 = std::min(last, b0 + kBlock);
@@ -1029,6 +1072,7 @@ class DemBackend final : public Backend {
         guard(model, s, i, v, wall_worst, flags);
         if (mode == Sweep::kFinishAndNext) {  // and the next step's first, same forces
           drift(model, s, i, step, v + k.dv, w + k.dw, flags);
+          if (exporting && export_row_[i] >= 0) export_tablet(s, i, &export_[export_row_[i]]);
         } else {  // the forces are kept for the next call's first half kick
           v.store(&s.vel[3 * i]);
           w.store(&s.omega[3 * i]);
@@ -1037,7 +1081,18 @@ class DemBackend final : public Backend {
         }
       }
     }
+    if (exporting) {
+      fence_streams();  // before export_at and the barrier's release
+      barrier_.payload(t).export_at.store(token + 1, std::memory_order_relaxed);
+    }
     return waited;
+  }
+  static void export_tablet(const State& s, int i, double* out) {
+    for (int a = 0; a < 3; ++a) {
+      stream(out + a, s.pos[3 * i + a]);
+      stream(out + 3 + a, s.vel[3 * i + a]);
+      stream(out + 6 + a, s.omega[3 * i + a]);
+    }
   }
 
   // Thread t + 1's first rows [first, first + kTakeBackRows), fetched for writing: thread t's
@@ -1127,6 +1182,20 @@ class DemBackend final : public Backend {
       }
     }
     cross_begin_[threads] = static_cast<int>(cross_.size());
+    // Export rows: one per owner of cross pairs, in row order; each thread's from a line of its own.
+    export_row_.assign(n, -1);
+    std::size_t rows_end = 0;
+    for (int r = 0; r < threads; ++r) {
+      rows_end = (rows_end + 7) & ~std::size_t{7};
+      for (int c = cross_begin_[r]; c < cross_begin_[r + 1]; ++c) {
+        int& row = export_row_[neighbors_.first_of(cross_[c])];
+        if (row < 0) {
+          row = static_cast<int>(rows_end);
+          rows_end += kExportRow;
+        }
+      }
+    }
+    if (export_.size() < rows_end) export_.resize(rows_end + rows_end / 4);
     first_cross_row_.assign(threads, n);
     for (int r = 0; r < threads; ++r)
       if (cross_begin_[r] < cross_begin_[r + 1])
@@ -1248,6 +1317,7 @@ class DemBackend final : public Backend {
     std::atomic<std::int64_t> far_at[2] = {0, 0};      // by token parity: the step of far*_2
     std::atomic<double> far1_2[2] = {0.0, 0.0}, far2_2[2] = {0.0, 0.0};  // largest moves^2
     std::atomic<std::int64_t> failed_at{INT64_MAX};     // token of its first failing step
+    std::atomic<std::int64_t> export_at{0};             // its export_ rows are for this step
   };
   dem::SpinBarrier<StepSignals> barrier_;  // signals travel with the arrival
   std::int64_t epoch_ = 0;                // step tokens: one per step, never reused
@@ -1257,6 +1327,14 @@ class DemBackend final : public Backend {
   std::vector<double> build_share_;       // and its share of the build's work
   std::vector<double> scratch_speed_;
   PageVector<int> cross_;                 // cross pairs (pair indices, increasing), by thread
+  // Tablet i's row in export_ (its position, velocity and spin as of its last drift, which its
+  // thread streams there for the next thread's cross pairs), or -1: no cross pair. Read in place,
+  // the boundary rows' lines went to the next core every step and had to be taken back before
+  // the owner wrote them again, and the results made the same trip the other way: 2 threads
+  // +3.2 % (pause-free rate, streamed vs in place, interleaved; faster in 39 of 50 rounds,
+  // 2026-12-17, vCPUs ~470 ns apart).
+  std::vector<int> export_row_;
+  PageVector<double> export_;
   std::vector<int> first_cross_row_;      // thread t's first row with a cross pair (or n)
   std::vector<int> cross_begin_;          // thread t's own cross pairs start at cross_begin_[t]
   PageVector<double> cross_hist_;         // the cross pairs' springs between builds (3 each)
