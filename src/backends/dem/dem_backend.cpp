@@ -1330,9 +1330,11 @@ class DemBackend final : public Backend {
   // Tablet i's row in export_ (its position, velocity and spin as of its last drift, which its
   // thread streams there for the next thread's cross pairs), or -1: no cross pair. Read in place,
   // the boundary rows' lines went to the next core every step and had to be taken back before
-  // the owner wrote them again, and the results made the same trip the other way: 2 threads
-  // +3.2 % (pause-free rate, streamed vs in place, interleaved; faster in 39 of 50 rounds,
-  // 2026-12-17, vCPUs ~470 ns apart).
+  // the owner wrote them again, and the results made the same trip the other way. Streamed
+  // (2026-12-17, vCPUs 446-540 ns apart, interleaved with the kernel before): thread 0's boundary
+  // blocks 26.7-27.2k -> 23.4-25.1k TSC cycles a step; the bench's 2-thread figure, median of 12
+  // rounds, 1.77 -> 1.82x the pinned mean (higher in 10 of 12); single 2-thread runs +0.5 to
+  // +1.8 % (faster in 53 of 84); 1 thread unchanged.
   std::vector<int> export_row_;
   PageVector<double> export_;
   std::vector<int> first_cross_row_;      // thread t's first row with a cross pair (or n)
