@@ -1132,8 +1132,8 @@ class DemBackend final : public Backend {
       for (; p < e; p += 64) __builtin_prefetch(p, 0);
     }
   }
-  // The lines of rows [first, last) that the next thread reads for the cross pairs (the owner
-  // fetches its boundary rows for writing with it).
+  // The lines of rows [first, last) that the next thread reads in place for the cross pairs on
+  // the step after a build (the owner fetches its boundary rows for writing with it).
   static void prefetch_boundary(const State& s, int first, int last, bool write) {
     for (const PageVector<double>* a : {&s.pos, &s.vel, &s.omega})
       prefetch_lines(a->data() + 3 * first, a->data() + 3 * last, write);
